@@ -1,0 +1,64 @@
+//! Bodies and the pluggable body-kind interface. Each body owns a block of generalized
+//! coordinates `[R (3), th (4), elastic (n_e)]` (THEORY.md sec. 1); ground is a fixed
+//! body without coordinates and is not in this list. The rigid body is the first kind;
+//! a flexible FFRF body (issue 4) implements the same trait.
+
+pub mod rigid;
+
+use crate::marker::{Marker, MarkerState};
+use nalgebra::{DMatrix, Vector3};
+
+/// Offset of the Euler parameters inside every body's coordinate block.
+pub const EULER_OFFSET: usize = 3;
+
+/// What the equations of motion need from one body kind. All slices are the body's own
+/// coordinate block (`q_b`, `qdot_b`, length `n_coords`). Implementations must not
+/// allocate: they are called at every right-hand-side evaluation.
+pub trait BodyDynamics: std::fmt::Debug + Send + Sync {
+    /// Short kind name for messages ("rigid", "flexible").
+    fn kind(&self) -> &'static str;
+    /// `7 + n_e`.
+    fn n_coords(&self) -> usize;
+    /// Mass matrix block `M_b(q_b)` (n x n), overwritten. With Euler parameters it is
+    /// singular along `th`; the solver closes that direction with the normalization
+    /// constraint.
+    fn mass_matrix(&self, q: &[f64], m: &mut DMatrix<f64>);
+    /// Quadratic-velocity forces `Q_v = -((M qdot)_q qdot - T_q)`, overwritten: the
+    /// Lagrange form, so that `M qddot - Q_v = d/dt(T_qdot) - T_q` exactly.
+    fn quadratic_velocity_forces(&self, q: &[f64], qdot: &[f64], out: &mut [f64]);
+    /// Adds internal (elastic, material damping) forces. Rigid: nothing.
+    fn add_internal_forces(&self, _q: &[f64], _qdot: &[f64], _out: &mut [f64]) {}
+    /// Strain energy of the internal forces' conservative part.
+    fn strain_energy(&self, _q: &[f64]) -> f64 {
+        0.0
+    }
+    /// Adds the generalized gravity forces for acceleration `g` (inertial).
+    fn add_gravity_forces(&self, q: &[f64], g: &Vector3<f64>, out: &mut [f64]);
+    /// Gravity potential `-integral rho g . r dV`.
+    fn gravity_potential(&self, q: &[f64], g: &Vector3<f64>) -> f64;
+    /// Kinetic energy `T(q, qdot)`.
+    fn kinetic_energy(&self, q: &[f64], qdot: &[f64]) -> f64;
+    /// Linear momentum and angular momentum about the inertial origin (inertial frame).
+    fn momentum(&self, q: &[f64], qdot: &[f64]) -> (Vector3<f64>, Vector3<f64>);
+    /// Marker kinematics: position, velocity, Jacobian rows w.r.t. `q_b`, convective
+    /// terms, for the marker's point and its three axes.
+    fn marker_kinematics(&self, marker: &Marker, q: &[f64], qdot: &[f64], out: &mut MarkerState);
+}
+
+/// A body of the compiled model.
+#[derive(Debug)]
+pub struct Body {
+    pub name: String,
+    /// First index of this body's coordinates in the system vector `q`.
+    pub offset: usize,
+    pub dynamics: Box<dyn BodyDynamics>,
+}
+
+impl Body {
+    pub fn n_coords(&self) -> usize {
+        self.dynamics.n_coords()
+    }
+    pub fn range(&self) -> std::ops::Range<usize> {
+        self.offset..self.offset + self.n_coords()
+    }
+}

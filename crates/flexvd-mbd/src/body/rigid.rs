@@ -1,0 +1,104 @@
+//! Rigid body with its frame at the centre of mass (THEORY.md sec. 1 and 3 with no
+//! modes): `M = diag(m I, 4 G^T J G)`, `Q_v,th = -8 Gdot^T J G thdot` (the Lagrange
+//! form; it differs from `2 G^T (-w~ J w)` only along `th`, which the normalization
+//! multiplier absorbs).
+
+use super::{BodyDynamics, EULER_OFFSET};
+use crate::marker::{Marker, MarkerState};
+use crate::rotation::{g_matrix, rotated_vector_partial, rotation_matrix};
+use nalgebra::{DMatrix, Matrix3, Vector3, Vector4};
+
+#[derive(Debug, Clone)]
+pub struct RigidBody {
+    pub mass: f64,
+    /// Inertia tensor about the centre of mass, body frame (symmetric positive definite).
+    pub inertia: Matrix3<f64>,
+}
+
+fn th_of(q: &[f64]) -> Vector4<f64> {
+    Vector4::new(
+        q[EULER_OFFSET],
+        q[EULER_OFFSET + 1],
+        q[EULER_OFFSET + 2],
+        q[EULER_OFFSET + 3],
+    )
+}
+
+impl RigidBody {
+    /// Body angular velocity `w = 2 G thdot`.
+    pub fn body_angular_velocity(q: &[f64], qdot: &[f64]) -> Vector3<f64> {
+        g_matrix(&th_of(q)) * th_of(qdot) * 2.0
+    }
+}
+
+impl BodyDynamics for RigidBody {
+    fn kind(&self) -> &'static str {
+        "rigid"
+    }
+    fn n_coords(&self) -> usize {
+        7
+    }
+    fn mass_matrix(&self, q: &[f64], m: &mut DMatrix<f64>) {
+        m.fill(0.0);
+        for i in 0..3 {
+            m[(i, i)] = self.mass;
+        }
+        let g = g_matrix(&th_of(q));
+        let mtt = g.transpose() * self.inertia * g * 4.0;
+        m.fixed_view_mut::<4, 4>(3, 3).copy_from(&mtt);
+    }
+    fn quadratic_velocity_forces(&self, q: &[f64], qdot: &[f64], out: &mut [f64]) {
+        let th = th_of(q);
+        let thd = th_of(qdot);
+        let w = g_matrix(&th) * thd * 2.0;
+        // Q_v,th = -8 Gdot^T J G thdot = -4 Gdot^T J w with Gdot = G(thdot).
+        let qv = g_matrix(&thd).transpose() * (self.inertia * w) * -4.0;
+        out[..3].fill(0.0);
+        out[3..7].copy_from_slice(qv.as_slice());
+    }
+    fn add_gravity_forces(&self, _q: &[f64], g: &Vector3<f64>, out: &mut [f64]) {
+        for i in 0..3 {
+            out[i] += self.mass * g[i];
+        }
+    }
+    fn gravity_potential(&self, q: &[f64], g: &Vector3<f64>) -> f64 {
+        -self.mass * g.dot(&Vector3::new(q[0], q[1], q[2]))
+    }
+    fn kinetic_energy(&self, q: &[f64], qdot: &[f64]) -> f64 {
+        let v = Vector3::new(qdot[0], qdot[1], qdot[2]);
+        let w = Self::body_angular_velocity(q, qdot);
+        0.5 * self.mass * v.norm_squared() + 0.5 * w.dot(&(self.inertia * w))
+    }
+    fn momentum(&self, q: &[f64], qdot: &[f64]) -> (Vector3<f64>, Vector3<f64>) {
+        let r = Vector3::new(q[0], q[1], q[2]);
+        let p = Vector3::new(qdot[0], qdot[1], qdot[2]) * self.mass;
+        let w = Self::body_angular_velocity(q, qdot);
+        let a = rotation_matrix(&th_of(q));
+        (p, r.cross(&p) + a * (self.inertia * w))
+    }
+    fn marker_kinematics(&self, marker: &Marker, q: &[f64], qdot: &[f64], out: &mut MarkerState) {
+        let th = th_of(q);
+        let thd = th_of(qdot);
+        let a = rotation_matrix(&th);
+        let u = marker.point;
+        let b = rotated_vector_partial(&th, &u);
+        out.position = Vector3::new(q[0], q[1], q[2]) + a * u;
+        let bthd = b * thd;
+        out.velocity = Vector3::new(qdot[0], qdot[1], qdot[2]) + bthd;
+        out.jac_pos.fill(0.0);
+        out.jac_pos
+            .fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&Matrix3::identity());
+        out.jac_pos.fixed_view_mut::<3, 4>(0, 3).copy_from(&b);
+        out.conv_pos = rotated_vector_partial(&thd, &u) * thd;
+        for k in 0..3 {
+            let v = marker.axes.column(k).into_owned();
+            let bv = rotated_vector_partial(&th, &v);
+            out.axes[k] = a * v;
+            out.axes_dot[k] = bv * thd;
+            out.jac_axes[k].fill(0.0);
+            out.jac_axes[k].fixed_view_mut::<3, 4>(0, 3).copy_from(&bv);
+            out.conv_axes[k] = rotated_vector_partial(&thd, &v) * thd;
+        }
+    }
+}

@@ -1,0 +1,450 @@
+//! The equations of motion (THEORY.md sec. 5, paper eqn 46) as named stages over
+//! `(model, data)`: `kinematics` (markers), `constraints` (joints), `forward` (mass
+//! matrices, forces, the augmented solve). Also energy and constraint residuals.
+//!
+//! Augmented solve, exploiting the body-block structure: per body the mass block is
+//! factored with its own Euler-parameter normalization condensed locally (the block
+//! `[M_b c; c^T 0]`, `c = [0; th; 0]`, solved through a Cholesky of `M_b + k c c^T`, which
+//! is positive definite although `M_b` is singular along `th`). The joint multipliers then
+//! solve the small Schur complement `S = Phi_q P Phi_q^T` (P the body-wise constrained
+//! inverse), assembled only from the joint pairs that share a body and factored by a
+//! dense Cholesky: cost O(sum of body blocks) + O(n_c^3), and a singular `S` names the
+//! redundant joints.
+
+use crate::body::EULER_OFFSET;
+use crate::data::Data;
+use crate::error::Failure;
+use crate::force::ForceInput;
+use crate::joint;
+use crate::linalg::{cholesky_in_place, cholesky_solve_in_place};
+use crate::model::{Model, Side};
+use nalgebra::{DMatrix, DVector};
+
+/// Relative pivot below which the Schur complement is declared singular: the squared
+/// sine of the angle between one constraint's row and the span of the others, in the
+/// mass metric (1e-12 = rows parallel within 1e-6 rad).
+pub const SINGULAR_PIVOT: f64 = 1e-12;
+
+/// Stage 1: marker kinematics at `data.q`, `data.qdot`.
+pub fn kinematics(model: &Model, data: &mut Data) {
+    for (k, m) in model.markers.iter().enumerate() {
+        match m.body {
+            Some(b) => {
+                let r = model.bodies[b].range();
+                model.bodies[b].dynamics.marker_kinematics(
+                    m,
+                    &data.q.as_slice()[r.clone()],
+                    &data.qdot.as_slice()[r],
+                    &mut data.markers[k],
+                );
+            }
+            None => data.markers[k].set_ground(m),
+        }
+    }
+}
+
+/// Stage 2: joint constraint values, rates, Jacobian blocks and `gamma`.
+pub fn constraints(model: &Model, data: &mut Data) {
+    for (k, j) in model.joints.iter().enumerate() {
+        joint::evaluate(
+            j.kind,
+            &data.markers[j.marker_i],
+            &data.markers[j.marker_j],
+            &mut data.joints[k],
+        );
+    }
+}
+
+/// Stage 3: generalized forces, accelerations and multipliers at `data.t, data.q, data.qdot`.
+/// `baumgarte = Some((alpha, beta))` adds `- 2 alpha Phidot - beta^2 Phi` to `gamma`.
+/// Generalized forces `Q = Q_v + internal + force elements` at the current state
+/// (after `kinematics`); also fills the mass blocks and the force values.
+pub fn assemble_forces(model: &Model, data: &mut Data) -> Result<(), Failure> {
+    let Data {
+        t,
+        q,
+        qdot,
+        markers,
+        force_values,
+        generalized_forces,
+        mass_factor,
+        ..
+    } = data;
+    let (qs, qds) = (q.as_slice(), qdot.as_slice());
+    let gf = generalized_forces.as_mut_slice();
+    for (b, body) in model.bodies.iter().enumerate() {
+        let r = body.range();
+        body.dynamics
+            .mass_matrix(&qs[r.clone()], &mut mass_factor[b]);
+        body.dynamics.quadratic_velocity_forces(
+            &qs[r.clone()],
+            &qds[r.clone()],
+            &mut gf[r.clone()],
+        );
+        body.dynamics
+            .add_internal_forces(&qs[r.clone()], &qds[r.clone()], &mut gf[r]);
+    }
+    let input = ForceInput {
+        t: *t,
+        bodies: &model.bodies,
+        markers: &model.markers,
+        marker_states: markers,
+        q: qs,
+        qdot: qds,
+    };
+    for (k, f) in model.forces.iter().enumerate() {
+        force_values[k] = f.add_forces(&input, gf);
+    }
+    if let Some(i) = gf.iter().position(|v| !v.is_finite()) {
+        return Err(Failure::NonFinite {
+            what: format!("generalized force on {}", coordinate_name(model, i)),
+        });
+    }
+    Ok(())
+}
+
+/// Stage 3: generalized forces, accelerations and multipliers at `data.t, data.q, data.qdot`.
+/// `baumgarte = Some((alpha, beta))` adds `- 2 alpha Phidot - beta^2 Phi` to `gamma`.
+pub fn forward(
+    model: &Model,
+    data: &mut Data,
+    baumgarte: Option<(f64, f64)>,
+) -> Result<(), Failure> {
+    data.factor_valid = false;
+    kinematics(model, data);
+    constraints(model, data);
+    assemble_forces(model, data)?;
+    let Data {
+        q,
+        qdot,
+        qddot,
+        lambda,
+        joints,
+        generalized_forces,
+        mass_factor,
+        norm_u,
+        norm_sigma,
+        y_i,
+        y_j,
+        schur,
+        rhs_c,
+        scratch,
+        ..
+    } = data;
+    let (qs, qds) = (q.as_slice(), qdot.as_slice());
+    let gf = generalized_forces.as_slice();
+
+    // Per body: factor M + k c c^T, condense the normalization, free accelerations.
+    let qdd = qddot.as_mut_slice();
+    for (b, body) in model.bodies.iter().enumerate() {
+        let r = body.range();
+        let n = body.n_coords();
+        let m = &mut mass_factor[b];
+        let th = &qs[r.start + EULER_OFFSET..r.start + EULER_OFFSET + 4];
+        let thd = &qds[r.start + EULER_OFFSET..r.start + EULER_OFFSET + 4];
+        // k of the size of the rotational block keeps the factor well scaled.
+        let k = (0..4)
+            .map(|i| m[(EULER_OFFSET + i, EULER_OFFSET + i)])
+            .sum::<f64>()
+            / 4.0;
+        for a in 0..4 {
+            for c in 0..4 {
+                m[(EULER_OFFSET + a, EULER_OFFSET + c)] += k * th[a] * th[c];
+            }
+        }
+        cholesky_in_place(m, 1e-14).map_err(|_| Failure::SingularMass {
+            body: body.name.clone(),
+        })?;
+        let u = &mut norm_u[b];
+        u.fill(0.0);
+        for a in 0..4 {
+            u[EULER_OFFSET + a] = th[a];
+        }
+        cholesky_solve_in_place(m, u.as_mut_slice());
+        let sigma: f64 = (0..4).map(|a| th[a] * u[EULER_OFFSET + a]).sum();
+        norm_sigma[b] = sigma;
+        // Normalization at acceleration level: th . thddot = -thdot . thdot.
+        let mut gamma_n = -(0..4).map(|a| thd[a] * thd[a]).sum::<f64>();
+        if let Some((alpha, beta)) = baumgarte {
+            let phi = 0.5 * ((0..4).map(|a| th[a] * th[a]).sum::<f64>() - 1.0);
+            let phid: f64 = (0..4).map(|a| th[a] * thd[a]).sum();
+            gamma_n -= 2.0 * alpha * phid + beta * beta * phi;
+        }
+        let x = &mut qdd[r.clone()];
+        x.copy_from_slice(&gf[r]);
+        local_solve(m, u, sigma, th, gamma_n, x);
+        debug_assert_eq!(x.len(), n);
+    }
+
+    if model.n_c == 0 {
+        data.factor_valid = true;
+        return check_accelerations(model, data);
+    }
+
+    // P J^T per joint side.
+    for (jk, jt) in model.joints.iter().enumerate() {
+        for side in [Side::I, Side::J] {
+            let (body, jac, y) = match side {
+                Side::I => (jt.body_i, &joints[jk].jac_i, &mut y_i[jk]),
+                Side::J => (jt.body_j, &joints[jk].jac_j, &mut y_j[jk]),
+            };
+            let Some(b) = body else { continue };
+            let th_r = model.bodies[b].offset + EULER_OFFSET;
+            let th = &qs[th_r..th_r + 4];
+            for row in 0..jac.nrows() {
+                let col = y.column_mut(row);
+                let s = &mut scratch[..jac.ncols()];
+                for c in 0..jac.ncols() {
+                    s[c] = jac[(row, c)];
+                }
+                local_solve(&mass_factor[b], &norm_u[b], norm_sigma[b], th, 0.0, s);
+                let mut col = col;
+                for c in 0..s.len() {
+                    col[c] = s[c];
+                }
+            }
+        }
+    }
+
+    // Schur complement from joint pairs sharing a body.
+    schur.fill(0.0);
+    for (b, att) in model.attachments.iter().enumerate() {
+        let _ = b;
+        for &(j1, s1) in att {
+            let jac1 = match s1 {
+                Side::I => &joints[j1].jac_i,
+                Side::J => &joints[j1].jac_j,
+            };
+            let r1 = model.joints[j1].row;
+            for &(j2, s2) in att {
+                let y2 = match s2 {
+                    Side::I => &y_i[j2],
+                    Side::J => &y_j[j2],
+                };
+                let r2 = model.joints[j2].row;
+                let mut blk = schur.view_mut((r1, r2), (jac1.nrows(), y2.ncols()));
+                blk.gemm(1.0, jac1, y2, 1.0);
+            }
+        }
+    }
+    // Right side J a_free - gamma (with Baumgarte terms).
+    for (jk, jt) in model.joints.iter().enumerate() {
+        let js = &joints[jk];
+        for e in 0..jt.n_equations() {
+            let mut g = js.gamma[e];
+            if let Some((alpha, beta)) = baumgarte {
+                g -= 2.0 * alpha * js.phi_dot[e] + beta * beta * js.phi[e];
+            }
+            let mut v = -g;
+            if let Some(b) = jt.body_i {
+                let off = model.bodies[b].offset;
+                for c in 0..js.jac_i.ncols() {
+                    v += js.jac_i[(e, c)] * qdd[off + c];
+                }
+            }
+            if let Some(b) = jt.body_j {
+                let off = model.bodies[b].offset;
+                for c in 0..js.jac_j.ncols() {
+                    v += js.jac_j[(e, c)] * qdd[off + c];
+                }
+            }
+            rhs_c[jt.row + e] = v;
+        }
+    }
+    if let Err(row) = cholesky_in_place(schur, SINGULAR_PIVOT) {
+        return Err(singular_report(
+            model,
+            data_rebuild_schur(model, joints, y_i, y_j),
+            row,
+        ));
+    }
+    cholesky_solve_in_place(schur, rhs_c);
+    lambda.as_mut_slice().copy_from_slice(rhs_c);
+    // qddot = a_free - sum P J^T lambda.
+    for (jk, jt) in model.joints.iter().enumerate() {
+        let lam = &rhs_c[jt.row..jt.row + jt.n_equations()];
+        for (body, y) in [(jt.body_i, &y_i[jk]), (jt.body_j, &y_j[jk])] {
+            let Some(b) = body else { continue };
+            let off = model.bodies[b].offset;
+            for c in 0..y.nrows() {
+                let mut s = 0.0;
+                for e in 0..lam.len() {
+                    s += y[(c, e)] * lam[e];
+                }
+                qdd[off + c] -= s;
+            }
+        }
+    }
+    data.factor_valid = true;
+    check_accelerations(model, data)
+}
+
+/// Solve the body's normalization-condensed system in place: on entry `x = f`, on exit
+/// the `a` with `M a + c mu = f`, `c . a = gamma_n` (`c = [0; th; 0]`).
+pub(crate) fn local_solve(
+    l: &DMatrix<f64>,
+    u: &DVector<f64>,
+    sigma: f64,
+    th: &[f64],
+    gamma_n: f64,
+    x: &mut [f64],
+) {
+    cholesky_solve_in_place(l, x);
+    let cx: f64 = (0..4).map(|a| th[a] * x[EULER_OFFSET + a]).sum();
+    let s = (cx - gamma_n) / sigma;
+    for i in 0..x.len() {
+        x[i] -= u[i] * s;
+    }
+}
+
+fn check_accelerations(model: &Model, data: &Data) -> Result<(), Failure> {
+    if let Some(i) = data.qddot.iter().position(|v| !v.is_finite()) {
+        return Err(Failure::NonFinite {
+            what: format!("acceleration of {}", coordinate_name(model, i)),
+        });
+    }
+    Ok(())
+}
+
+/// "body 'arm' coordinate th2" for system index `i`.
+pub fn coordinate_name(model: &Model, i: usize) -> String {
+    const NAMES: [&str; 7] = ["R_x", "R_y", "R_z", "th0", "th1", "th2", "th3"];
+    for b in &model.bodies {
+        if b.range().contains(&i) {
+            let k = i - b.offset;
+            let c = if k < 7 {
+                NAMES[k].to_string()
+            } else {
+                format!("elastic {}", k - 7)
+            };
+            return format!("body '{}' coordinate {c}", b.name);
+        }
+    }
+    format!("coordinate {i}")
+}
+
+fn data_rebuild_schur(
+    model: &Model,
+    joints: &[crate::joint::JointState],
+    y_i: &[DMatrix<f64>],
+    y_j: &[DMatrix<f64>],
+) -> DMatrix<f64> {
+    let mut s = DMatrix::zeros(model.n_c, model.n_c);
+    for att in &model.attachments {
+        for &(j1, s1) in att {
+            let jac1 = if s1 == Side::I {
+                &joints[j1].jac_i
+            } else {
+                &joints[j1].jac_j
+            };
+            for &(j2, s2) in att {
+                let y2 = if s2 == Side::I { &y_i[j2] } else { &y_j[j2] };
+                let mut blk = s.view_mut(
+                    (model.joints[j1].row, model.joints[j2].row),
+                    (jac1.nrows(), y2.ncols()),
+                );
+                blk.gemm(1.0, jac1, y2, 1.0);
+            }
+        }
+    }
+    s
+}
+
+/// Names the joint whose equation `row` depends on earlier rows, and the joints it
+/// depends on: the coefficients `y` of `S[..row, ..row] y = S[..row, row]` that matter.
+/// (Error path only; allocates.)
+fn singular_report(model: &Model, s: DMatrix<f64>, row: usize) -> Failure {
+    let (jk, eq) = model.joint_of_row(row);
+    let mut others = Vec::new();
+    if row > 0 {
+        let a = s.view((0, 0), (row, row)).into_owned();
+        let b = s.view((0, row), (row, 1)).into_owned();
+        if let Some(y) = a.lu().solve(&b) {
+            let ymax = y.amax();
+            for i in 0..row {
+                if y[i].abs() > 1e-6 * ymax.max(1e-300) {
+                    let (k, _) = model.joint_of_row(i);
+                    let name = model.joints[k].name.clone();
+                    if k != jk && !others.contains(&name) {
+                        others.push(name);
+                    }
+                }
+            }
+        }
+    }
+    if others.is_empty() {
+        others.push("(itself: its own equations are dependent)".to_string());
+    }
+    Failure::SingularConstraints {
+        joint: model.joints[jk].name.clone(),
+        equation: eq,
+        others,
+    }
+}
+
+/// Energy terms at the current state (needs `kinematics` at the current state).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Energy {
+    pub kinetic: f64,
+    /// Potential of all force elements (gravity, springs, ...).
+    pub potential: f64,
+    pub strain: f64,
+}
+
+impl Energy {
+    pub fn total(&self) -> f64 {
+        self.kinetic + self.potential + self.strain
+    }
+}
+
+pub fn energy(model: &Model, data: &Data) -> Energy {
+    let (qs, qds) = (data.q.as_slice(), data.qdot.as_slice());
+    let mut e = Energy::default();
+    for b in &model.bodies {
+        e.kinetic += b.dynamics.kinetic_energy(&qs[b.range()], &qds[b.range()]);
+        e.strain += b.dynamics.strain_energy(&qs[b.range()]);
+    }
+    let input = ForceInput {
+        t: data.t,
+        bodies: &model.bodies,
+        markers: &model.markers,
+        marker_states: &data.markers,
+        q: qs,
+        qdot: qds,
+    };
+    e.potential = model
+        .forces
+        .iter()
+        .map(|f| f.potential_energy(&input))
+        .sum();
+    e
+}
+
+/// Largest constraint residuals at the current state (needs `kinematics` + `constraints`).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Residuals {
+    /// max |Phi| over joint equations.
+    pub position: f64,
+    /// max |Phi_q qdot|.
+    pub velocity: f64,
+    /// max | |th|^2 - 1 | over bodies.
+    pub normalization: f64,
+}
+
+pub fn residuals(model: &Model, data: &Data) -> Residuals {
+    let mut r = Residuals::default();
+    for js in &data.joints {
+        for e in 0..js.phi.len() {
+            r.position = r.position.max(js.phi[e].abs());
+            r.velocity = r.velocity.max(js.phi_dot[e].abs());
+        }
+    }
+    for b in &model.bodies {
+        let o = b.offset + EULER_OFFSET;
+        let n2: f64 = (0..4).map(|a| data.q[o + a] * data.q[o + a]).sum();
+        let nd: f64 = (0..4).map(|a| data.q[o + a] * data.qdot[o + a]).sum();
+        r.normalization = r.normalization.max((n2 - 1.0).abs());
+        r.velocity = r.velocity.max(nd.abs());
+    }
+    r
+}

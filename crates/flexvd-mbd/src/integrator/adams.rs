@@ -1,0 +1,504 @@
+//! The paper's integrator: variable-order (1..=12), variable-step Adams-Bashforth-Moulton
+//! in PECE mode with local error control on the predictor-corrector difference, order and
+//! step selection and restart, after Shampine & Gordon's DE/STEP/INTRP ("Computer Solution
+//! of Ordinary Differential Equations", 1975). Written here by hand: no Rust crate provides
+//! it. Modified divided differences `phi` of the derivative are kept (not a Nordsieck
+//! array), which makes variable steps exact and dense output a by-product (INTRP).
+//! Differences to the Fortran: 0-based components with 1-based order indices kept to
+//! match the book; an RMS weighted norm with `w_l = rtol |y_l| + atol` and unit tolerance;
+//! no round-off compensated summation; a projection hook between correction and the
+//! final evaluation (the differences then hold derivatives at projected points).
+
+use super::{OdeSystem, Stats, StepInfo};
+use crate::error::Failure;
+
+/// Shampine-Gordon's `gstr` error constants (|gamma*_k| of the Adams-Moulton formulas).
+const GSTR: [f64; 14] = [
+    0.0, 0.5, 0.0833, 0.0417, 0.0264, 0.0188, 0.0143, 0.0114, 0.00936, 0.00789, 0.00679, 0.00592,
+    0.00524, 0.00468,
+];
+/// `2^k`: step doubling test factors.
+const TWO: [f64; 14] = [
+    0.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0, 128.0, 256.0, 512.0, 1024.0, 2048.0, 4096.0, 8192.0,
+];
+
+#[derive(Debug, Clone)]
+pub struct AdamsSettings {
+    pub rtol: f64,
+    pub atol: f64,
+    pub max_order: usize,
+    pub h_max: f64,
+    pub h_min: f64,
+    /// First step guess (reduced by the starting formula if too large).
+    pub h_initial: f64,
+}
+
+impl Default for AdamsSettings {
+    fn default() -> Self {
+        Self {
+            rtol: 1e-8,
+            atol: 1e-10,
+            max_order: 12,
+            h_max: f64::INFINITY,
+            h_min: 1e-14,
+            h_initial: 1e-2,
+        }
+    }
+}
+
+/// Integrator state (all buffers allocated in [`Adams::new`]).
+#[derive(Debug, Clone)]
+pub struct Adams {
+    pub settings: AdamsSettings,
+    n: usize,
+    x: f64,
+    y: Vec<f64>,
+    yp: Vec<f64>,
+    p: Vec<f64>,
+    wt: Vec<f64>,
+    /// phi(l, i) = phi[i * n + l], i = 1..=16 (column 0 unused).
+    phi: Vec<f64>,
+    psi: [f64; 14],
+    alpha: [f64; 14],
+    beta: [f64; 14],
+    sig: [f64; 15],
+    v: [f64; 14],
+    w: [f64; 14],
+    g: [f64; 15],
+    h: f64,
+    hold: f64,
+    k: usize,
+    kold: usize,
+    ns: usize,
+    phase1: bool,
+    start: bool,
+    pub stats: Stats,
+    last: StepInfo,
+}
+
+impl Adams {
+    pub fn new(n: usize, settings: AdamsSettings) -> Self {
+        Self {
+            n,
+            x: 0.0,
+            y: vec![0.0; n],
+            yp: vec![0.0; n],
+            p: vec![0.0; n],
+            wt: vec![0.0; n],
+            phi: vec![0.0; 17 * n],
+            psi: [0.0; 14],
+            alpha: [0.0; 14],
+            beta: [0.0; 14],
+            sig: [0.0; 15],
+            v: [0.0; 14],
+            w: [0.0; 14],
+            g: [0.0; 15],
+            h: settings.h_initial,
+            hold: 0.0,
+            k: 1,
+            kold: 0,
+            ns: 0,
+            phase1: true,
+            start: true,
+            stats: Stats::default(),
+            last: StepInfo::default(),
+            settings,
+        }
+    }
+
+    /// Set the initial point; the first step starts at order 1.
+    pub fn init(&mut self, t0: f64, y0: &[f64]) {
+        self.x = t0;
+        self.y.copy_from_slice(y0);
+        self.start = true;
+        self.h = self.settings.h_initial.min(self.settings.h_max);
+        self.last = StepInfo {
+            t: t0,
+            h: 0.0,
+            order: 0,
+        };
+    }
+
+    /// Restart at the current point (after a discontinuity): order 1, history dropped.
+    pub fn restart(&mut self) {
+        self.start = true;
+        self.stats.restarts += 1;
+        // The restart formula shrinks this guess as needed.
+        self.h = self.h.abs().max(self.hold.abs()).min(self.settings.h_max);
+    }
+
+    /// Replace the current solution (e.g. after an external projection) and restart.
+    pub fn reset_state(&mut self, y: &[f64]) {
+        self.y.copy_from_slice(y);
+        self.restart();
+    }
+
+    pub fn t(&self) -> f64 {
+        self.x
+    }
+    pub fn y(&self) -> &[f64] {
+        &self.y
+    }
+    /// Derivative at the current solution.
+    pub fn yp(&self) -> &[f64] {
+        &self.yp
+    }
+    pub fn last_step(&self) -> StepInfo {
+        self.last
+    }
+    /// Order planned for the next step.
+    pub fn next_order(&self) -> usize {
+        self.k
+    }
+
+    #[inline]
+    fn ph(&self, l: usize, i: usize) -> f64 {
+        self.phi[i * self.n + l]
+    }
+
+    fn wnorm(&self, f: impl Fn(usize) -> f64) -> f64 {
+        let mut s = 0.0;
+        for l in 0..self.n {
+            let e = f(l) / self.wt[l];
+            s += e * e;
+        }
+        (s / self.n as f64).sqrt()
+    }
+
+    /// Take one accepted step (retrying with smaller steps or orders as needed).
+    pub fn step<S: OdeSystem>(&mut self, sys: &mut S) -> Result<StepInfo, Failure> {
+        let n = self.n;
+        let fouru = 4.0 * f64::EPSILON;
+        let eps = 1.0;
+        let p5eps = 0.5 * eps;
+        for l in 0..n {
+            self.wt[l] = self.settings.rtol * self.y[l].abs() + self.settings.atol;
+        }
+        let round = 2.0 * f64::EPSILON * self.wnorm(|l| self.y[l]);
+        if p5eps < round {
+            return Err(Failure::ToleranceTooSmall {
+                needed: 2.0 * round,
+            });
+        }
+        self.g[1] = 1.0;
+        self.g[2] = 0.5;
+        self.sig[1] = 1.0;
+        if self.start {
+            // Block 0: initial differences and a step size for order 1.
+            sys.rhs(self.x, &self.y, &mut self.yp)?;
+            self.stats.function_evaluations += 1;
+            for l in 0..n {
+                self.phi[n + l] = self.yp[l];
+                self.phi[2 * n + l] = 0.0;
+            }
+            let sum = self.wnorm(|l| self.yp[l]);
+            let mut absh = self.h.abs().min(self.settings.h_max);
+            if eps < 16.0 * sum * absh * absh {
+                absh = 0.25 * (eps / sum).sqrt();
+            }
+            self.h = absh.max(fouru * self.x.abs()).max(self.settings.h_min);
+            self.hold = 0.0;
+            self.k = 1;
+            self.kold = 0;
+            self.start = false;
+            self.phase1 = true;
+        }
+        let mut ifail = 0usize;
+        let (mut erk, mut erkm1, mut erkm2);
+        let mut knew;
+        let xold = self.x;
+        loop {
+            // Block 1: coefficients for this step.
+            let k = self.k;
+            let kp1 = k + 1;
+            let kp2 = k + 2;
+            let km1 = k as isize - 1;
+            let km2 = k as isize - 2;
+            if self.h != self.hold {
+                self.ns = 0;
+            }
+            if self.ns <= self.kold {
+                self.ns += 1;
+            }
+            let ns = self.ns;
+            let nsp1 = ns + 1;
+            if k >= ns {
+                self.beta[ns] = 1.0;
+                self.alpha[ns] = 1.0 / ns as f64;
+                let mut temp1 = self.h * ns as f64;
+                self.sig[nsp1] = 1.0;
+                if k >= nsp1 {
+                    for i in nsp1..=k {
+                        let im1 = i - 1;
+                        let temp2 = self.psi[im1];
+                        self.psi[im1] = temp1;
+                        self.beta[i] = self.beta[im1] * self.psi[im1] / temp2;
+                        temp1 = temp2 + self.h;
+                        self.alpha[i] = self.h / temp1;
+                        self.sig[i + 1] = i as f64 * self.alpha[i] * self.sig[i];
+                    }
+                }
+                self.psi[k] = temp1;
+                // g coefficients via v (kept across steps) and w (work).
+                if ns <= 1 {
+                    for iq in 1..=k {
+                        self.v[iq] = 1.0 / (iq * (iq + 1)) as f64;
+                        self.w[iq] = self.v[iq];
+                    }
+                } else {
+                    if k > self.kold {
+                        self.v[k] = 1.0 / (k * kp1) as f64;
+                        if ns >= 3 {
+                            for j in 1..=(ns - 2) {
+                                let i = k - j;
+                                self.v[i] -= self.alpha[j + 1] * self.v[i + 1];
+                            }
+                        }
+                    }
+                    let limit1 = kp1 - ns;
+                    let temp5 = self.alpha[ns];
+                    for iq in 1..=limit1 {
+                        self.v[iq] -= temp5 * self.v[iq + 1];
+                        self.w[iq] = self.v[iq];
+                    }
+                    self.g[nsp1] = self.w[1];
+                }
+                let nsp2 = ns + 2;
+                if kp1 >= nsp2 {
+                    for i in nsp2..=kp1 {
+                        let limit2 = kp2 - i;
+                        let temp6 = self.alpha[i - 1];
+                        for iq in 1..=limit2 {
+                            self.w[iq] -= temp6 * self.w[iq + 1];
+                        }
+                        self.g[i] = self.w[1];
+                    }
+                }
+            }
+            // Block 2: predict, evaluate, estimate errors at orders k, k-1, k-2.
+            if k >= nsp1 {
+                for i in nsp1..=k {
+                    let b = self.beta[i];
+                    for l in 0..n {
+                        self.phi[i * n + l] *= b;
+                    }
+                }
+            }
+            for l in 0..n {
+                self.phi[kp2 * n + l] = self.phi[kp1 * n + l];
+                self.phi[kp1 * n + l] = 0.0;
+                self.p[l] = 0.0;
+            }
+            for j in 1..=k {
+                let i = kp1 - j;
+                let gi = self.g[i];
+                for l in 0..n {
+                    self.p[l] += gi * self.phi[i * n + l];
+                    self.phi[i * n + l] += self.phi[(i + 1) * n + l];
+                }
+            }
+            for l in 0..n {
+                self.p[l] = self.y[l] + self.h * self.p[l];
+            }
+            self.x = xold + self.h;
+            let absh = self.h.abs();
+            let ok = match sys.rhs(self.x, &self.p, &mut self.yp) {
+                Ok(()) => true,
+                Err(Failure::NonFinite { .. }) => false,
+                Err(e) => return Err(e),
+            };
+            self.stats.function_evaluations += 1;
+            erkm2 = 0.0;
+            erkm1 = 0.0;
+            let mut s2 = 0.0;
+            let mut s1 = 0.0;
+            let mut s0 = 0.0;
+            for l in 0..n {
+                let inv = 1.0 / self.wt[l];
+                let t4 = self.yp[l] - self.ph(l, 1);
+                if km2 > 0 {
+                    let e = (self.ph(l, (km1) as usize) + t4) * inv;
+                    s2 += e * e;
+                }
+                if km2 >= 0 {
+                    let e = (self.ph(l, k) + t4) * inv;
+                    s1 += e * e;
+                }
+                s0 += (t4 * inv) * (t4 * inv);
+            }
+            let nf = n as f64;
+            if km2 > 0 {
+                erkm2 = absh * self.sig[km1 as usize] * GSTR[km2 as usize] * (s2 / nf).sqrt();
+            }
+            if km2 >= 0 {
+                erkm1 = absh * self.sig[k] * GSTR[km1 as usize] * (s1 / nf).sqrt();
+            }
+            let temp5 = absh * (s0 / nf).sqrt();
+            let err = temp5 * (self.g[k] - self.g[kp1]);
+            erk = temp5 * self.sig[kp1] * GSTR[k];
+            knew = k;
+            if km2 > 0 {
+                if erkm1.max(erkm2) <= erk {
+                    knew = km1 as usize;
+                }
+            } else if km2 == 0 && erkm1 <= 0.5 * erk {
+                knew = km1 as usize;
+            }
+            if ok && err <= eps && err.is_finite() {
+                break;
+            }
+            // Block 3: failure. Restore x, phi, psi; shrink step and maybe order.
+            self.phase1 = false;
+            self.x = xold;
+            for i in 1..=k {
+                let inv = 1.0 / self.beta[i];
+                for l in 0..n {
+                    self.phi[i * n + l] = inv * (self.phi[i * n + l] - self.phi[(i + 1) * n + l]);
+                }
+            }
+            if k >= 2 {
+                for i in 2..=k {
+                    self.psi[i - 1] = self.psi[i] - self.h;
+                }
+            }
+            ifail += 1;
+            self.stats.rejected_steps += 1;
+            let mut temp2 = 0.5;
+            if ifail >= 3 {
+                if ifail > 3 && erk.is_finite() && p5eps < 0.25 * erk {
+                    temp2 = (p5eps / erk).sqrt();
+                }
+                knew = 1;
+            }
+            self.h *= temp2;
+            self.k = knew;
+            if self.h.abs() < fouru * self.x.abs() || self.h.abs() < self.settings.h_min {
+                return Err(Failure::StepSizeTooSmall {
+                    h: self.h.abs(),
+                    h_min: self.settings.h_min.max(fouru * self.x.abs()),
+                });
+            }
+        }
+        // Block 4: success. Correct, project, evaluate, update differences, choose order
+        // and step.
+        let k = self.k;
+        let kp1 = k + 1;
+        let kp2 = k + 2;
+        let km1 = k.saturating_sub(1);
+        self.kold = k;
+        self.hold = self.h;
+        let temp1 = self.h * self.g[kp1];
+        for l in 0..n {
+            self.y[l] = self.p[l] + temp1 * (self.yp[l] - self.ph(l, 1));
+        }
+        sys.project(self.x, &mut self.y)?;
+        sys.rhs(self.x, &self.y, &mut self.yp)?;
+        self.stats.function_evaluations += 1;
+        for l in 0..n {
+            self.phi[kp1 * n + l] = self.yp[l] - self.ph(l, 1);
+            self.phi[kp2 * n + l] = self.phi[kp1 * n + l] - self.phi[kp2 * n + l];
+        }
+        for i in 1..=k {
+            for l in 0..n {
+                self.phi[i * n + l] += self.phi[kp1 * n + l];
+            }
+        }
+        let absh = self.h.abs();
+        let maxk = self.settings.max_order.clamp(1, 12);
+        let mut erkp1 = 0.0;
+        if knew == km1 || k >= maxk {
+            self.phase1 = false;
+        }
+        let mut decided = false;
+        if self.phase1 {
+            self.k = kp1;
+            erk = erkp1;
+            decided = true;
+        } else if knew == km1 {
+            self.k = km1;
+            erk = erkm1;
+            decided = true;
+        } else if kp1 <= self.ns {
+            erkp1 = absh * GSTR[kp1] * self.wnorm(|l| self.phi[kp2 * n + l]);
+            if k == 1 {
+                if erkp1 < 0.5 * erk && k < maxk {
+                    self.k = kp1;
+                    erk = erkp1;
+                }
+            } else if erkm1 <= erk.min(erkp1) {
+                self.k = km1;
+                erk = erkm1;
+            } else if erkp1 < erk && k < maxk {
+                self.k = kp1;
+                erk = erkp1;
+            }
+            decided = true;
+        }
+        let _ = decided;
+        let kk = self.k;
+        let mut hnew = self.h + self.h;
+        if !(self.phase1 || p5eps >= erk * TWO[kk + 1]) {
+            hnew = self.h;
+            if p5eps < erk {
+                let r = (p5eps / erk).powf(1.0 / (kk + 1) as f64);
+                hnew = absh * r.clamp(0.5, 0.9);
+                hnew = hnew.max(fouru * self.x.abs());
+            }
+        }
+        self.h = hnew.min(self.settings.h_max);
+        if let Some(i) = self
+            .y
+            .iter()
+            .chain(self.yp.iter())
+            .position(|v| !v.is_finite())
+        {
+            return Err(Failure::NonFinite {
+                what: format!("integrator state component {}", i % n),
+            });
+        }
+        self.stats.steps += 1;
+        self.stats.order_histogram[k] += 1;
+        self.last = StepInfo {
+            t: self.x,
+            h: self.hold,
+            order: k,
+        };
+        Ok(self.last)
+    }
+
+    /// Dense output (Shampine-Gordon INTRP) anywhere in the last step `[t - h, t]`
+    /// (and a little beyond): the interpolating polynomial of the Adams formula.
+    pub fn interpolate(&self, xout: f64, yout: &mut [f64]) {
+        let n = self.n;
+        let hi = xout - self.x;
+        let ki = self.kold + 1;
+        let kip1 = ki + 1;
+        let mut g = [0.0; 14];
+        let mut w = [0.0; 14];
+        g[1] = 1.0;
+        for i in 1..=ki {
+            w[i] = 1.0 / i as f64;
+        }
+        let mut term = 0.0;
+        for j in 2..=ki {
+            let psijm1 = self.psi[j - 1];
+            let gamma = (hi + term) / psijm1;
+            let eta = hi / psijm1;
+            for i in 1..=(kip1 - j) {
+                w[i] = gamma * w[i] - eta * w[i + 1];
+            }
+            g[j] = w[1];
+            term = psijm1;
+        }
+        yout.fill(0.0);
+        for j in 1..=ki {
+            let i = kip1 - j;
+            for l in 0..n {
+                yout[l] += g[i] * self.phi[i * n + l];
+            }
+        }
+        for l in 0..n {
+            yout[l] = self.y[l] + hi * yout[l];
+        }
+    }
+}
