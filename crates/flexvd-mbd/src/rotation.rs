@@ -46,7 +46,9 @@ pub fn g_matrix(th: &Vector4<f64>) -> Matrix3x4<f64> {
 /// Exact partial derivative `B(th, a) = d(A(th) a)/d th` (3x4) for a body-fixed `a`.
 /// It is linear in `th`, hence `d/dt (A a) = B(th, a) thdot` and the convective term
 /// `(B(th, a) thdot)_th thdot = B(thdot, a) thdot` (used for `gamma`).
-/// Equals `-2 A a~ G + 2 A a th^T` (THEORY.md sec. 1) when `|th| = 1`.
+/// On `|th| = 1` it equals THEORY.md's `-2 A a~ G + 2 A a th^T` plus `2 a th^T`: that form
+/// differentiates the homogeneous extension `A = E G^T`, this one the `(2 th0^2 - 1)` form
+/// above; the two differ only along `th` (absorbed by the normalization multiplier).
 pub fn rotated_vector_partial(th: &Vector4<f64>, a: &Vector3<f64>) -> Matrix3x4<f64> {
     let th0 = th[0];
     let e = Vector3::new(th[1], th[2], th[3]);
