@@ -1,0 +1,227 @@
+//! The Adams-Bashforth-Moulton PECE integrator on smooth ODEs with known solutions:
+//! convergence order at fixed maximum order, order raised and lowered as the problem
+//! asks, tolerance proportionality, and dense output.
+
+use flexvd_mbd::error::Failure;
+use flexvd_mbd::integrator::OdeSystem;
+use flexvd_mbd::integrator::adams::{Adams, AdamsSettings};
+
+/// Kepler orbit with eccentricity 0.5, period 2 pi: after whole periods the state returns
+/// to its initial value exactly.
+struct Kepler;
+fn kepler_y0(e: f64) -> [f64; 4] {
+    [1.0 - e, 0.0, 0.0, ((1.0 + e) / (1.0 - e)).sqrt()]
+}
+impl OdeSystem for Kepler {
+    fn dim(&self) -> usize {
+        4
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Failure> {
+        let r3 = (y[0] * y[0] + y[1] * y[1]).powf(1.5);
+        dy[0] = y[2];
+        dy[1] = y[3];
+        dy[2] = -y[0] / r3;
+        dy[3] = -y[1] / r3;
+        Ok(())
+    }
+}
+
+/// Integrate to `t_end`, return (max-norm error vs the initial state, steps, orders used).
+fn kepler(e: f64, rtol: f64, max_order: usize, periods: f64) -> (f64, usize, Vec<usize>) {
+    let mut a = Adams::new(
+        4,
+        AdamsSettings {
+            rtol,
+            atol: rtol,
+            max_order,
+            h_initial: 0.1,
+            ..Default::default()
+        },
+    );
+    a.init(0.0, &kepler_y0(e));
+    let t_end = 2.0 * std::f64::consts::PI * periods;
+    let mut orders = vec![];
+    while a.t() < t_end {
+        let s = a.step(&mut Kepler).unwrap();
+        orders.push(s.order);
+    }
+    let mut y = [0.0; 4];
+    a.interpolate(t_end, &mut y);
+    let err = y
+        .iter()
+        .zip(kepler_y0(e))
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    (err, a.stats.steps, orders)
+}
+
+/// Least-squares slope of log(y) against log(x).
+fn slope(x: &[f64], y: &[f64]) -> f64 {
+    let lx: Vec<f64> = x.iter().map(|v| v.ln()).collect();
+    let ly: Vec<f64> = y.iter().map(|v| v.ln()).collect();
+    let n = lx.len() as f64;
+    let (mx, my) = (lx.iter().sum::<f64>() / n, ly.iter().sum::<f64>() / n);
+    let sxy: f64 = lx.iter().zip(&ly).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = lx.iter().map(|a| (a - mx) * (a - mx)).sum();
+    sxy / sxx
+}
+
+#[test]
+fn convergence_order_matches_the_order_of_the_formula() {
+    // With the order capped at k, the global error falls as N^-(k+1) with the number of
+    // steps: in Shampine-Gordon's PECE, "order k" is the Adams-Bashforth predictor's order
+    // and the corrected value is the order k+1 Adams-Moulton one (local extrapolation);
+    // the error estimate controls the order-k difference.
+    // The circular orbit (e = 0) keeps the step size uniform, so the steps measure h.
+    for (k, tols) in [
+        (1usize, [1e-4, 1e-5, 1e-6, 1e-7]),
+        (2, [1e-5, 1e-6, 1e-7, 1e-8]),
+        (4, [1e-6, 1e-7, 1e-8, 1e-9]),
+        (6, [1e-8, 1e-9, 1e-10, 1e-11]),
+    ] {
+        let mut ns = vec![];
+        let mut errs = vec![];
+        for &tol in &tols {
+            let (err, n, orders) = kepler(0.0, tol, k, 5.0);
+            assert!(orders.iter().all(|&o| o <= k));
+            ns.push(n as f64);
+            errs.push(err);
+        }
+        let p = -slope(&ns, &errs);
+        eprintln!("order cap {k}: steps {ns:?} errors {errs:?} observed order {p:.2}");
+        // Variable steps make the observed order approximate; +-0.5 separates k+1 from
+        // k and k+2, which is what a wrong coefficient would show.
+        assert!(
+            (p - (k + 1) as f64).abs() < 0.5,
+            "order cap {k}: observed {p}"
+        );
+    }
+}
+
+#[test]
+fn global_error_is_proportional_to_the_tolerance() {
+    let tols = [1e-6, 1e-8, 1e-10, 1e-12];
+    let errs: Vec<f64> = tols.iter().map(|&t| kepler(0.5, t, 12, 2.0).0).collect();
+    let p = slope(&tols, &errs);
+    eprintln!("tolerance proportionality: errors {errs:?}, slope {p:.3}");
+    // Error per step control at order k gives error ~ tol^(k/(k+1)), i.e. 0.9-1.0 at the
+    // high orders used here; 0.75..1.15 allows for the order changing with tolerance.
+    assert!(p > 0.75 && p < 1.15, "{p}");
+    // Proportionality proper: err / tol nearly constant over six decades (it is ~500-2000
+    // here: two eccentric orbits accumulate local errors in the phase). A spread above 30
+    // would mean the controller does not track the tolerance.
+    let ratios: Vec<f64> = errs.iter().zip(&tols).map(|(e, t)| e / t).collect();
+    let spread = ratios.iter().cloned().fold(0.0, f64::max)
+        / ratios.iter().cloned().fold(f64::INFINITY, f64::min);
+    assert!(spread < 30.0, "err/tol ratios {ratios:?}");
+}
+
+/// y' = -y + s(t) with s jumping from 0 to 1 at t = 1: smooth on both sides, a jump in y'.
+struct Jump;
+impl OdeSystem for Jump {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Failure> {
+        let s = if t >= 1.0 { 1.0 } else { 0.0 };
+        dy[0] = -y[0] + s;
+        dy[1] = y[0].cos();
+        Ok(())
+    }
+}
+
+#[test]
+fn order_is_raised_on_smooth_parts_and_lowered_at_a_jump() {
+    let mut a = Adams::new(
+        2,
+        AdamsSettings {
+            rtol: 1e-10,
+            atol: 1e-12,
+            h_initial: 0.01,
+            ..Default::default()
+        },
+    );
+    a.init(0.0, &[1.0, 0.0]);
+    let mut trace = vec![];
+    while a.t() < 4.0 {
+        let s = a.step(&mut Jump).unwrap();
+        trace.push((s.t, s.h, s.order));
+    }
+    let max_before = trace
+        .iter()
+        .filter(|(t, _, _)| *t < 0.95)
+        .map(|x| x.2)
+        .max()
+        .unwrap();
+    let min_at = trace
+        .iter()
+        .filter(|(t, _, _)| (*t - 1.0).abs() < 0.05)
+        .map(|x| x.2)
+        .min()
+        .unwrap();
+    let max_after = trace
+        .iter()
+        .filter(|(t, _, _)| *t > 2.0)
+        .map(|x| x.2)
+        .max()
+        .unwrap();
+    eprintln!(
+        "orders: up to {max_before} before the jump, down to {min_at} at it, up to {max_after} after; rejected {}",
+        a.stats.rejected_steps
+    );
+    assert!(
+        max_before >= 7,
+        "order raised on the smooth start: {max_before}"
+    );
+    assert!(min_at <= 2, "order lowered at the jump: {min_at}");
+    assert!(max_after >= 7, "order raised again after: {max_after}");
+    // Accuracy across the jump without an explicit restart: exact y0 = 1 + (e^-1 - 1) e^-(t-1)
+    // for t > 1 (y0(1) = e^-1).
+    let mut y = [0.0; 2];
+    a.interpolate(4.0, &mut y);
+    let exact = 1.0 + ((-1.0f64).exp() - 1.0) * (-3.0f64).exp();
+    // rtol 1e-10 with a jump the controller handles by tiny steps: error ~1e-10.
+    assert!((y[0] - exact).abs() < 1e-8, "{} vs {exact}", y[0]);
+}
+
+#[test]
+fn dense_output_is_as_accurate_as_the_steps() {
+    // Harmonic oscillator: interpolate on a fine grid inside the steps.
+    struct Osc;
+    impl OdeSystem for Osc {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Failure> {
+            dy[0] = y[1];
+            dy[1] = -y[0];
+            Ok(())
+        }
+    }
+    let mut a = Adams::new(
+        2,
+        AdamsSettings {
+            rtol: 1e-10,
+            atol: 1e-10,
+            h_initial: 0.01,
+            ..Default::default()
+        },
+    );
+    a.init(0.0, &[1.0, 0.0]);
+    let mut err: f64 = 0.0;
+    let mut y = [0.0; 2];
+    let mut t_out = 0.0;
+    while a.t() < 10.0 {
+        a.step(&mut Osc).unwrap();
+        while t_out <= a.t() {
+            a.interpolate(t_out, &mut y);
+            err = err
+                .max((y[0] - t_out.cos()).abs())
+                .max((y[1] + t_out.sin()).abs());
+            t_out += 0.0137;
+        }
+    }
+    eprintln!("dense output error {err:e} over {} steps", a.stats.steps);
+    // Global error at rtol 1e-10 over 10 s is ~1e-9; the interpolant is of the same order.
+    assert!(err < 1e-8, "{err}");
+}
