@@ -16,31 +16,57 @@ fn hanging_mass(rebound: f64) -> Solver {
     let mut b = ModelBuilder::new("sprung mass");
     let body = b.add_rigid_body(
         "mass",
-        RigidBody { mass: 10.0, inertia: Matrix3::identity() * 0.2 },
+        RigidBody {
+            mass: 10.0,
+            inertia: Matrix3::identity() * 0.2,
+        },
         Vector3::new(0.01, -0.02, -1.0),
         nalgebra::Vector4::new(1.0, 0.02, -0.01, 0.03),
         Vector3::zeros(),
         Vector3::zeros(),
     );
     let top = b.add_marker(common::marker("top", None, Vector3::zeros(), Vector3::z()));
-    let m = b.add_marker(common::marker("m", Some(body), Vector3::zeros(), Vector3::z()));
+    let m = b.add_marker(common::marker(
+        "m",
+        Some(body),
+        Vector3::zeros(),
+        Vector3::z(),
+    ));
     b.add_force(Box::new(SpringDamper {
         name: "spring".into(),
         marker_i: top,
         marker_j: m,
         free_length: 1.0,
         preload: 0.0,
-        characteristic: PiecewiseLinear { stiffness: 2000.0, jounce: 0.1, rebound, jounce_factor: 5.0, rebound_factor: 5.0 },
+        characteristic: PiecewiseLinear {
+            stiffness: 2000.0,
+            jounce: 0.1,
+            rebound,
+            jounce_factor: 5.0,
+            rebound_factor: 5.0,
+        },
         damping: 30.0,
     }));
-    b.add_force(Box::new(Gravity { name: "g".into(), g: Vector3::new(0.0, 0.0, -9.81) }));
+    b.add_force(Box::new(Gravity {
+        name: "g".into(),
+        g: Vector3::new(0.0, 0.0, -9.81),
+    }));
     Solver::new(b.build())
 }
 
 fn held_rotations() -> EquilibriumOptions {
     // The spring acts through the centre of mass: the three rotations are neutral.
-    let hold = [Dof::RotX, Dof::RotY, Dof::RotZ].into_iter().map(|dof| HeldDof { body: "mass".into(), dof }).collect();
-    EquilibriumOptions { hold, ..Default::default() }
+    let hold = [Dof::RotX, Dof::RotY, Dof::RotZ]
+        .into_iter()
+        .map(|dof| HeldDof {
+            body: "mass".into(),
+            dof,
+        })
+        .collect();
+    EquilibriumOptions {
+        hold,
+        ..Default::default()
+    }
 }
 
 #[test]
@@ -49,13 +75,28 @@ fn sprung_mass_hangs_at_the_hand_solution() {
     // Beyond a rebound stop at 0.03 m: 0.03 + (98.1 - 60) / (5 * 2000) = 0.03381 m.
     for (rebound, expected) in [(1.0, 98.1 / 2000.0), (0.03, 0.03 + (98.1 - 60.0) / 10000.0)] {
         let mut s = hanging_mass(rebound);
-        let rep = s.initialize(&InitOptions { equilibrium: Some(held_rotations()) }).unwrap();
+        let rep = s
+            .initialize(&InitOptions {
+                equilibrium: Some(held_rotations()),
+            })
+            .unwrap();
         let eq = rep.equilibrium.unwrap();
         let q = &s.data().q;
-        eprintln!("rebound {rebound}: z = {:.9}, x = {:e}, y = {:e}, {eq:?}", q[2], q[0], q[1]);
+        eprintln!(
+            "rebound {rebound}: z = {:.9}, x = {:e}, y = {:e}, {eq:?}",
+            q[2], q[0], q[1]
+        );
         // Newton converges to round-off; 1e-10 m is far below any modelling error.
-        assert!((q[2] + 1.0 + expected).abs() < 1e-10, "z {} vs {}", q[2], -1.0 - expected);
-        assert!(q[0].abs() < 1e-10 && q[1].abs() < 1e-10, "hangs straight under the anchor");
+        assert!(
+            (q[2] + 1.0 + expected).abs() < 1e-10,
+            "z {} vs {}",
+            q[2],
+            -1.0 - expected
+        );
+        assert!(
+            q[0].abs() < 1e-10 && q[1].abs() < 1e-10,
+            "hangs straight under the anchor"
+        );
         assert!(eq.force_residual < 1e-8);
     }
 }
@@ -81,7 +122,11 @@ fn trailing_arm_on_a_revolute_joint_balances_its_spring() {
     assert!(residual(lo).signum() != residual(hi).signum());
     for _ in 0..200 {
         let mid = 0.5 * (lo + hi);
-        if residual(mid).signum() == residual(lo).signum() { lo = mid } else { hi = mid }
+        if residual(mid).signum() == residual(lo).signum() {
+            lo = mid
+        } else {
+            hi = mid
+        }
     }
     let p_hand = 0.5 * (lo + hi);
 
@@ -89,15 +134,33 @@ fn trailing_arm_on_a_revolute_joint_balances_its_spring() {
     let th = flexvd_mbd::rotation::from_axis_angle(&Vector3::y(), 0.3);
     let body = b.add_rigid_body(
         "arm",
-        RigidBody { mass: m, inertia: Matrix3::identity() * 0.05 },
+        RigidBody {
+            mass: m,
+            inertia: Matrix3::identity() * 0.05,
+        },
         flexvd_mbd::rotation::rotation_matrix(&th) * Vector3::new(a, 0.0, 0.0),
         th,
         Vector3::zeros(),
         Vector3::zeros(),
     );
-    let pivot = b.add_marker(common::marker("pivot", None, Vector3::zeros(), Vector3::y()));
-    let arm_pivot = b.add_marker(common::marker("arm_pivot", Some(body), Vector3::new(-a, 0.0, 0.0), Vector3::y()));
-    let arm_tip = b.add_marker(common::marker("arm_tip", Some(body), Vector3::zeros(), Vector3::z()));
+    let pivot = b.add_marker(common::marker(
+        "pivot",
+        None,
+        Vector3::zeros(),
+        Vector3::y(),
+    ));
+    let arm_pivot = b.add_marker(common::marker(
+        "arm_pivot",
+        Some(body),
+        Vector3::new(-a, 0.0, 0.0),
+        Vector3::y(),
+    ));
+    let arm_tip = b.add_marker(common::marker(
+        "arm_tip",
+        Some(body),
+        Vector3::zeros(),
+        Vector3::z(),
+    ));
     let top = b.add_marker(common::marker("anchor", None, anchor, Vector3::z()));
     b.add_joint("pivot", JointKind::Revolute, pivot, arm_pivot);
     b.add_force(Box::new(SpringDamper {
@@ -109,12 +172,22 @@ fn trailing_arm_on_a_revolute_joint_balances_its_spring() {
         characteristic: PiecewiseLinear::linear(k),
         damping: 0.0,
     }));
-    b.add_force(Box::new(Gravity { name: "g".into(), g: Vector3::new(0.0, 0.0, -9.81) }));
+    b.add_force(Box::new(Gravity {
+        name: "g".into(),
+        g: Vector3::new(0.0, 0.0, -9.81),
+    }));
     let mut s = Solver::new(b.build());
-    let rep = s.initialize(&InitOptions { equilibrium: Some(EquilibriumOptions::default()) }).unwrap();
+    let rep = s
+        .initialize(&InitOptions {
+            equilibrium: Some(EquilibriumOptions::default()),
+        })
+        .unwrap();
     let q = &s.data().q;
     let p_mbd = (-q[2]).atan2(q[0]);
-    eprintln!("arm angle: hand {p_hand:.12}, solver {p_mbd:.12}; {:?}", rep.equilibrium);
+    eprintln!(
+        "arm angle: hand {p_hand:.12}, solver {p_mbd:.12}; {:?}",
+        rep.equilibrium
+    );
     // Both are solved to round-off; 1e-9 rad is the bound.
     assert!((p_mbd - p_hand).abs() < 1e-9);
     assert!(rep.projected_residual < 1e-12);
