@@ -187,7 +187,7 @@ pub fn compile(d: &ModelDescription) -> R<Model> {
         if body.mass <= 0.0 {
             return err(
                 format!("{p}.mass"),
-                format!("value {} kg must be positive", body.mass),
+                format!("value {:?} kg must be positive", body.mass),
             );
         }
         let inertia = Matrix3::from_fn(|r, c| body.inertia[r][c]);

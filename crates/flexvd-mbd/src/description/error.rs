@@ -40,7 +40,9 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
 
 /// Byte span of the value at `path` (`a.b[2].c`), or of the deepest part that exists.
 fn locate(text: &str, path: &str) -> Option<std::ops::Range<usize>> {
-    let root = toml::de::DeValue::parse(text).ok()?;
+    let table = toml::de::DeTable::parse(text).ok()?;
+    let span0 = table.span();
+    let root = toml::Spanned::new(span0, toml::de::DeValue::Table(table.into_inner()));
     let mut cur = &root;
     let mut span = None;
     for seg in path.split('.').filter(|s| !s.is_empty()) {
