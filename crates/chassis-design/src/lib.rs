@@ -1,0 +1,637 @@
+//! The dune-buggy chassis design and its calibration.
+//!
+//! Owns: the design-parameter file (`fixtures/design/dune-buggy-design.toml`: a mirrored
+//! half model, tube families, equipment items, targets), its expansion into a chassis input
+//! file, and the calibration that tunes tube diameters and equipment masses until fe-prep's
+//! own computation meets the Table 1 / Sec. 9 targets. The physics is flexvd-fem's; this
+//! crate only searches parameters. See docs/chassis-design.md.
+
+use anyhow::{Context, Result, bail};
+use flexvd_fem::{Chassis, Method, PrepSettings, prepare};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Design {
+    pub frame: Frame,
+    pub node: Vec<DNode>,
+    pub element: Vec<DElement>,
+    pub material: DMaterial,
+    pub family: Vec<Family>,
+    pub equipment: Vec<Equipment>,
+    pub targets: Targets,
+    pub node_sets: BTreeMap<String, Vec<String>>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Frame {
+    pub centreline_z: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DNode {
+    pub name: String,
+    pub x: f64,
+    pub y: f64,
+    pub d: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DElement {
+    pub a: String,
+    pub b: String,
+    pub family: String,
+    pub mirror: bool,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DMaterial {
+    pub youngs_modulus: f64,
+    pub poisson_ratio: f64,
+    pub density: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Family {
+    pub name: String,
+    pub what: String,
+    /// Circular tube: outer diameter. Box tube: the geometric mean sqrt(height * width).
+    pub outer_diameter: f64,
+    pub wall_ratio: f64,
+    pub tune: bool,
+    /// Present for a rectangular tube: height / width (local y / local z extent). With
+    /// `tune_aspect` the calibration moves it, which sets vertical against lateral bending.
+    #[serde(default)]
+    pub aspect: Option<f64>,
+    #[serde(default)]
+    pub tune_aspect: bool,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Equipment {
+    pub name: String,
+    pub what: String,
+    pub nodes: Vec<String>,
+    pub mass: f64,
+    pub min: f64,
+    pub max: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Targets {
+    pub mass: f64,
+    pub center_of_mass: [f64; 3],
+    pub inertia: [f64; 3],
+    pub frequencies_hz: Vec<f64>,
+}
+
+/// The free parameters of one design point.
+#[derive(Debug, Clone)]
+pub struct Params {
+    /// Outer diameter of each family [m] (in `Design::family` order).
+    pub diameters: Vec<f64>,
+    /// Aspect ratio of each family (1 for circular tubes).
+    pub aspects: Vec<f64>,
+    /// Mass of each equipment item [kg] (in `Design::equipment` order).
+    pub masses: Vec<f64>,
+}
+
+/// A node of the expanded (full) model.
+#[derive(Debug, Clone)]
+pub struct FullNode {
+    pub name: String,
+    pub xyz: [f64; 3],
+}
+
+impl Design {
+    pub fn from_file(path: &Path) -> Result<Design> {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        toml::from_str(&text).with_context(|| format!("parsing {}", path.display()))
+    }
+
+    pub fn nominal(&self) -> Params {
+        Params {
+            diameters: self.family.iter().map(|f| f.outer_diameter).collect(),
+            aspects: self
+                .family
+                .iter()
+                .map(|f| f.aspect.unwrap_or(1.0))
+                .collect(),
+            masses: self.equipment.iter().map(|e| e.mass).collect(),
+        }
+    }
+
+    /// The full node list: mirrored pairs expanded, in file order (ids are 1-based positions).
+    pub fn full_nodes(&self) -> Vec<FullNode> {
+        let zc = self.frame.centreline_z;
+        let mut out = Vec::new();
+        for n in &self.node {
+            if n.d == 0.0 {
+                out.push(FullNode {
+                    name: n.name.clone(),
+                    xyz: [n.x, n.y, zc],
+                });
+            } else {
+                out.push(FullNode {
+                    name: format!("{}L", n.name),
+                    xyz: [n.x, n.y, zc + n.d],
+                });
+                out.push(FullNode {
+                    name: format!("{}R", n.name),
+                    xyz: [n.x, n.y, zc - n.d],
+                });
+            }
+        }
+        out
+    }
+
+    /// Full element list as (node name a, node name b, family).
+    pub fn full_elements(&self) -> Vec<(String, String, String)> {
+        let mut out = Vec::new();
+        for e in &self.element {
+            if e.mirror {
+                for s in ["L", "R"] {
+                    out.push((
+                        format!("{}{s}", e.a),
+                        format!("{}{s}", e.b),
+                        e.family.clone(),
+                    ));
+                }
+            } else {
+                out.push((e.a.clone(), e.b.clone(), e.family.clone()));
+            }
+        }
+        out
+    }
+
+    /// The chassis input file for a design point (the fixture's text).
+    pub fn chassis_toml(&self, p: &Params, header: &str) -> Result<String> {
+        let nodes = self.full_nodes();
+        let id: BTreeMap<&str, usize> = nodes
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (n.name.as_str(), i + 1))
+            .collect();
+        let lookup = |name: &str| {
+            id.get(name)
+                .copied()
+                .with_context(|| format!("design refers to unknown node '{name}'"))
+        };
+        let mut s = String::new();
+        s.push_str(header);
+        writeln!(s, "name = \"dune-buggy\"")?;
+        writeln!(
+            s,
+            "description = \"Tubular steel chassis of the Agrawal & Shabana (1986) dune buggy: 51 nodes, 91 beam elements, calibrated to Table 1 and Sec. 9\""
+        )?;
+        writeln!(
+            s,
+            "\n# Top-level arrays first: in TOML, keys after a [table] header belong to that table.\n# Node positions [m] in the chassis input frame (X back, Y up, Z left; see docs/chassis-format.md)."
+        )?;
+        writeln!(s, "nodes = [")?;
+        for (i, n) in nodes.iter().enumerate() {
+            writeln!(
+                s,
+                "  {{ id = {}, xyz = [{:.4}, {:.4}, {:.4}] }},  # {}",
+                i + 1,
+                n.xyz[0],
+                n.xyz[1],
+                n.xyz[2],
+                n.name
+            )?;
+        }
+        writeln!(s, "]")?;
+        writeln!(
+            s,
+            "\n# Beam elements; orientation follows the default rule (local y from global Y, or X for near-vertical members)."
+        )?;
+        writeln!(s, "elements = [")?;
+        for (i, (a, b, fam)) in self.full_elements().iter().enumerate() {
+            writeln!(
+                s,
+                "  {{ id = {}, nodes = [{}, {}], section = \"{}\" }},  # {a}-{b}",
+                i + 1,
+                lookup(a)?,
+                lookup(b)?,
+                fam
+            )?;
+        }
+        writeln!(s, "]")?;
+        writeln!(
+            s,
+            "\n# Mounted equipment as lumped masses; an item's mass is shared equally by its nodes."
+        )?;
+        writeln!(s, "point_masses = [")?;
+        for (e, m) in self.equipment.iter().zip(&p.masses) {
+            let share = m / e.nodes.len() as f64;
+            for n in &e.nodes {
+                writeln!(
+                    s,
+                    "  {{ name = \"{}@{}\", node = {}, mass = {:.6} }},",
+                    e.name,
+                    n,
+                    lookup(n)?,
+                    share
+                )?;
+            }
+        }
+        writeln!(s, "]")?;
+        writeln!(s, "\n[material]")?;
+        writeln!(s, "youngs_modulus = {:e}", self.material.youngs_modulus)?;
+        writeln!(s, "poisson_ratio = {}", self.material.poisson_ratio)?;
+        writeln!(s, "density = {:.1}", self.material.density)?;
+        for ((f, d), a) in self.family.iter().zip(&p.diameters).zip(&p.aspects) {
+            writeln!(s, "\n# {}", f.what)?;
+            if f.aspect.is_some() {
+                writeln!(
+                    s,
+                    "[[sections]]\nname = \"{}\"\nshape = \"box\"\nheight = {:.6}\nwidth = {:.6}\nwall = {:.6}",
+                    f.name,
+                    d * a.sqrt(),
+                    d / a.sqrt(),
+                    d * f.wall_ratio
+                )?;
+            } else {
+                writeln!(
+                    s,
+                    "[[sections]]\nname = \"{}\"\nshape = \"tube\"\nouter_diameter = {:.6}\nwall = {:.6}",
+                    f.name,
+                    d,
+                    d * f.wall_ratio
+                )?;
+            }
+        }
+        writeln!(s, "\n[node_sets]")?;
+        for (k, v) in &self.node_sets {
+            let ids: Result<Vec<String>> =
+                v.iter().map(|n| lookup(n).map(|i| i.to_string())).collect();
+            writeln!(s, "{k} = [{}]", ids?.join(", "))?;
+        }
+        Ok(s)
+    }
+
+    pub fn chassis(&self, p: &Params) -> Result<Chassis> {
+        let text = self.chassis_toml(p, "")?;
+        Chassis::from_toml_str(&text, Path::new("<design>")).map_err(|e| anyhow::anyhow!("{e}"))
+    }
+
+    /// Solves the equipment masses for given tube diameters so that mass, centre of mass
+    /// and the three moments of inertia (and the X-Y product) hit the targets exactly.
+    /// These are linear in the masses: mass, two first moments (the lateral one and the
+    /// X-Z, Y-Z products vanish by symmetry) and the second-moment tensor about the target
+    /// centre (Sigma = tr(I)/2 - I). Among the solutions the one closest (relative) to the
+    /// nominal masses is taken, within each item's bounds (active-set iteration).
+    pub fn solve_masses(&self, diameters: &[f64], aspects: &[f64]) -> Result<Vec<f64>> {
+        let mut d2 = self.clone();
+        d2.equipment.clear();
+        let frame = flexvd_fem::massprops::mass_properties(
+            &d2.chassis(&Params {
+                diameters: diameters.to_vec(),
+                aspects: aspects.to_vec(),
+                masses: vec![],
+            })?
+            .mesh,
+        );
+        let c = Vector3::from(self.targets.center_of_mass);
+        let t = self.targets.inertia;
+        let it = Matrix3::from_diagonal(&Vector3::new(t[0], t[1], t[2]));
+        let sig_t = it.trace() / 2.0 * Matrix3::identity() - it;
+        let ifr = Matrix3::from_fn(|r, k| frame.inertia_cm[r][k]);
+        let dcf = Vector3::from(frame.center_of_mass) - c;
+        let sig_f =
+            ifr.trace() / 2.0 * Matrix3::identity() - ifr + frame.mass * dcf * dcf.transpose();
+        let rows = 7;
+        let rhs = DVector::from_vec(vec![
+            self.targets.mass - frame.mass,
+            -frame.mass * dcf.x,
+            -frame.mass * dcf.y,
+            sig_t[(0, 0)] - sig_f[(0, 0)],
+            sig_t[(1, 1)] - sig_f[(1, 1)],
+            sig_t[(2, 2)] - sig_f[(2, 2)],
+            sig_t[(0, 1)] - sig_f[(0, 1)],
+        ]);
+        let nodes = self.full_nodes();
+        let pos = |name: &str| {
+            nodes
+                .iter()
+                .find(|n| n.name == name)
+                .map(|n| Vector3::from(n.xyz) - c)
+        };
+        let ne = self.equipment.len();
+        let mut a = DMatrix::zeros(rows, ne);
+        for (j, e) in self.equipment.iter().enumerate() {
+            for n in &e.nodes {
+                let r = pos(n)
+                    .with_context(|| format!("equipment '{}' on unknown node '{n}'", e.name))?
+                    / e.nodes.len() as f64;
+                let r1 = r * e.nodes.len() as f64;
+                let w = 1.0 / e.nodes.len() as f64;
+                let v = [
+                    w,
+                    r.x,
+                    r.y,
+                    w * r1.x * r1.x,
+                    w * r1.y * r1.y,
+                    w * r1.z * r1.z,
+                    w * r1.x * r1.y,
+                ];
+                for (i, vi) in v.iter().enumerate() {
+                    a[(i, j)] += vi;
+                }
+            }
+        }
+        // Weighted minimum-distance solution: min sum ((m - nom)/nom)^2, A m = rhs, bounds.
+        let nom: Vec<f64> = self.equipment.iter().map(|e| e.mass).collect();
+        let mut fixed: Vec<Option<f64>> = vec![None; ne];
+        for _ in 0..4 * ne {
+            let free: Vec<usize> = (0..ne).filter(|&j| fixed[j].is_none()).collect();
+            let mut r = rhs.clone();
+            for j in 0..ne {
+                if let Some(v) = fixed[j] {
+                    r -= a.column(j) * v;
+                }
+            }
+            let nf = free.len();
+            // KKT: [W A_f^T; A_f 0] [m; l] = [W nom; r], W = diag(1/nom^2).
+            let mut kkt = DMatrix::zeros(nf + rows, nf + rows);
+            let mut b = DVector::zeros(nf + rows);
+            for (k, &j) in free.iter().enumerate() {
+                kkt[(k, k)] = 1.0 / (nom[j] * nom[j]);
+                b[k] = 1.0 / nom[j];
+                for i in 0..rows {
+                    kkt[(k, nf + i)] = a[(i, j)];
+                    kkt[(nf + i, k)] = a[(i, j)];
+                }
+            }
+            for i in 0..rows {
+                b[nf + i] = r[i];
+            }
+            let sol = kkt
+                .clone()
+                .svd(true, true)
+                .solve(&b, 1e-12)
+                .map_err(|e| anyhow::anyhow!(e))?;
+            let mut m: Vec<f64> = (0..ne).map(|j| fixed[j].unwrap_or(0.0)).collect();
+            for (k, &j) in free.iter().enumerate() {
+                m[j] = sol[k];
+            }
+
+            // Clamp the worst bound violation only, then re-solve (one constraint at a time
+            // keeps the active set from over-constraining the 7 equations).
+            let mut worst: Option<(usize, f64, f64)> = None;
+            for &j in &free {
+                let e = &self.equipment[j];
+                let (viol, bound) = if m[j] < e.min {
+                    ((e.min - m[j]) / nom[j], e.min)
+                } else if m[j] > e.max {
+                    ((m[j] - e.max) / nom[j], e.max)
+                } else {
+                    (0.0, 0.0)
+                };
+                if viol > 0.0 && worst.is_none_or(|w| viol > w.1) {
+                    worst = Some((j, viol, bound));
+                }
+            }
+            let changed = worst.is_some();
+            if let Some((j, _, b)) = worst {
+                fixed[j] = Some(b);
+            }
+            if !changed {
+                let res = &a * DVector::from_vec(m.clone()) - &rhs;
+                if res.amax() > 1e-6 * rhs.amax() {
+                    bail!(
+                        "equipment masses cannot meet the mass targets within their bounds (residual {:e}); widen the bounds or move items",
+                        res.amax()
+                    );
+                }
+                return Ok(m);
+            }
+        }
+        bail!("equipment mass solve did not settle")
+    }
+
+    /// The lowest `n` elastic frequencies (Hz) of the design point.
+    pub fn frequencies_n(&self, p: &Params, n: usize) -> Result<Vec<f64>> {
+        let ch = self.chassis(p)?;
+        let prep = prepare(
+            &ch,
+            &PrepSettings {
+                modes: n,
+                method: Method::Dense,
+                ..Default::default()
+            },
+        )?;
+        Ok(prep.file.frequencies_hz)
+    }
+}
+
+/// Result of a calibration run.
+pub struct Calibrated {
+    pub params: Params,
+    pub frequencies: Vec<f64>,
+    pub iterations: usize,
+}
+
+/// Levenberg-Marquardt on the log-diameters of the tunable families, residuals
+/// ln(f_i / f_target_i), with the equipment masses re-solved at every point so the mass
+/// targets hold exactly throughout. A small pull toward the nominal diameters makes the
+/// under-determined problem (more families than frequencies) well posed.
+/// The first mode past the targets is kept at least this factor above the last target.
+pub const SEPARATION: f64 = 1.03;
+
+pub fn calibrate(design: &Design, log: &mut dyn FnMut(&str)) -> Result<Calibrated> {
+    // Parameters: ln D of each tunable family, then ln aspect of each aspect-tunable one.
+    let tunable: Vec<usize> = (0..design.family.len())
+        .filter(|&i| design.family[i].tune)
+        .collect();
+    let tunable_aspect: Vec<usize> = (0..design.family.len())
+        .filter(|&i| design.family[i].tune_aspect)
+        .collect();
+    let nominal = design.nominal();
+    let x0: Vec<f64> = tunable
+        .iter()
+        .map(|&i| nominal.diameters[i].ln())
+        .chain(tunable_aspect.iter().map(|&i| nominal.aspects[i].ln()))
+        .collect();
+    let target: Vec<f64> = design.targets.frequencies_hz.clone();
+    let nf = target.len();
+    let reg = 1e-3;
+    let params_at = |x: &[f64]| -> Result<Params> {
+        let mut d = nominal.diameters.clone();
+        let mut asp = nominal.aspects.clone();
+        for (k, &i) in tunable.iter().enumerate() {
+            d[i] = x[k].exp();
+        }
+        for (k, &i) in tunable_aspect.iter().enumerate() {
+            asp[i] = x[tunable.len() + k].exp();
+        }
+        let m = design.solve_masses(&d, &asp)?;
+        Ok(Params {
+            diameters: d,
+            aspects: asp,
+            masses: m,
+        })
+    };
+    let resid = |x: &[f64]| -> Result<(DVector<f64>, Params, Vec<f64>)> {
+        let p = params_at(x)?;
+        let fa = design.frequencies_n(&p, nf + 1)?;
+        let f = fa[..nf].to_vec();
+        let mut r = DVector::zeros(nf + 1 + x.len());
+        for i in 0..nf {
+            r[i] = (f[i] / target[i]).ln();
+        }
+        // Keep the first unmatched mode clear of the last target (one-sided), so that the
+        // search raises a whole cluster of modes instead of stalling on a crossing.
+        r[nf] = (fa[nf] / (SEPARATION * target[nf - 1])).ln().min(0.0);
+        for k in 0..x.len() {
+            r[nf + 1 + k] = reg * (x[k] - x0[k]);
+        }
+        Ok((r, p, f))
+    };
+    let mut x = x0.clone();
+    let (mut r, mut p, mut f) = resid(&x)?;
+    let mut mu = 1e-2;
+    let mut it = 0;
+    while it < 300 {
+        it += 1;
+        let worst = (0..nf).map(|i| r[i].abs()).fold(0.0, f64::max);
+        log(&format!(
+            "iter {it}: frequencies {:?} Hz, worst |ln f/f*| = {worst:.2e}",
+            f.iter()
+                .map(|v| (v * 1000.0).round() / 1000.0)
+                .collect::<Vec<_>>()
+        ));
+        if worst < 2e-3 {
+            break;
+        }
+        let h = 1e-4;
+        let mut jac = DMatrix::zeros(r.len(), x.len());
+        for k in 0..x.len() {
+            let mut xp = x.clone();
+            xp[k] += h;
+            let (rp, _, _) = resid(&xp)?;
+            jac.set_column(k, &((rp - &r) / h));
+        }
+        let jt = jac.transpose();
+        loop {
+            let a = &jt * &jac + DMatrix::identity(x.len(), x.len()) * mu;
+            let step = a
+                .cholesky()
+                .context("LM normal equations")?
+                .solve(&(-&jt * &r));
+            // Bound each step to a factor of 1.5 in diameter.
+            let scale = (step.amax() / 0.4).max(1.0);
+            let xn: Vec<f64> = x
+                .iter()
+                .zip(step.iter())
+                .map(|(a, s)| a + s / scale)
+                .collect();
+            match resid(&xn) {
+                Ok((rn, pn, fnew)) if rn.norm() < r.norm() => {
+                    x = xn;
+                    r = rn;
+                    p = pn;
+                    f = fnew;
+                    mu = (mu / 3.0).max(1e-9);
+                    break;
+                }
+                _ => {
+                    mu *= 10.0;
+                    if mu > 1e6 {
+                        log(&format!("calibration stalled at frequencies {f:?}"));
+                        return Ok(Calibrated {
+                            params: p,
+                            frequencies: f,
+                            iterations: it,
+                        });
+                    }
+                }
+            }
+        }
+    }
+    Ok(Calibrated {
+        params: p,
+        frequencies: f,
+        iterations: it,
+    })
+}
+
+/// Per-mode character, for the design note and for steering the calibration: share of
+/// strain energy in each tube family, share of kinetic energy in each direction, and
+/// whether the mode is symmetric (+1) or antisymmetric (-1) about the centre plane.
+pub fn mode_report(design: &Design, p: &Params, modes: usize) -> Result<String> {
+    use flexvd_fem::assembly::element_matrices;
+    let ch = design.chassis(p)?;
+    let prep = prepare(
+        &ch,
+        &PrepSettings {
+            modes,
+            method: Method::Dense,
+            ..Default::default()
+        },
+    )?;
+    let mesh = &prep.chassis.mesh;
+    let b = &prep.eigen.vectors;
+    let mut out = String::new();
+    let fams: Vec<String> = mesh.sections.iter().map(|s| s.name.clone()).collect();
+    let zc = design.frame.centreline_z;
+    for a in 0..modes {
+        let mut fam_e = vec![0.0; fams.len()];
+        for e in 0..mesh.elements.len() {
+            let (ke, _) = element_matrices(mesh, e);
+            let nodes = mesh.elements[e].nodes;
+            let be = nalgebra::SVector::<f64, 12>::from_fn(|i, _| b[(6 * nodes[i / 6] + i % 6, a)]);
+            fam_e[mesh.elements[e].section] += 0.5 * (be.transpose() * ke * be)[0];
+        }
+        let tot: f64 = fam_e.iter().sum();
+        let mut dir = [0.0; 3];
+        let mut sym = 0.0;
+        let mut norm = 0.0;
+        for (i, n) in mesh.nodes.iter().enumerate() {
+            for d in 0..3 {
+                dir[d] += b[(6 * i + d, a)].powi(2);
+            }
+            // Mirror partner: same x, y and mirrored z.
+            let zm = 2.0 * zc - n.position[2];
+            if let Some(j) = mesh.nodes.iter().position(|m| {
+                (m.position[0] - n.position[0]).abs() < 1e-9
+                    && (m.position[1] - n.position[1]).abs() < 1e-9
+                    && (m.position[2] - zm).abs() < 1e-9
+            }) {
+                // Symmetric field: ux, uy equal and uz opposite at mirror points.
+                sym += b[(6 * i, a)] * b[(6 * j, a)] + b[(6 * i + 1, a)] * b[(6 * j + 1, a)]
+                    - b[(6 * i + 2, a)] * b[(6 * j + 2, a)];
+                norm +=
+                    b[(6 * i, a)].powi(2) + b[(6 * i + 1, a)].powi(2) + b[(6 * i + 2, a)].powi(2);
+            }
+        }
+        let dt: f64 = dir.iter().sum();
+        write!(
+            out,
+            "mode {} {:7.3} Hz  sym {:+.2}  motion x/y/z {:.2}/{:.2}/{:.2}  strain:",
+            a + 1,
+            prep.file.frequencies_hz[a],
+            sym / norm,
+            dir[0] / dt,
+            dir[1] / dt,
+            dir[2] / dt
+        )?;
+        for (f, e) in fams.iter().zip(&fam_e) {
+            write!(out, " {f} {:.0}%", 100.0 * e / tot)?;
+        }
+        writeln!(out)?;
+    }
+    Ok(out)
+}

@@ -1,0 +1,19 @@
+//! The files that pass between flexvd's stages.
+//!
+//! This crate owns the *contracts*: the data types stored in the chassis modes file
+//! (written by `fe-prep`, read by `vdyn` and `vpost`), their binary encoding, and the
+//! checks a reader makes before trusting a file. It computes nothing physical.
+//! The format is documented field by field in `docs/modes-file.md` at the workspace root.
+
+pub mod atomic;
+pub mod hash;
+pub mod mesh;
+pub mod modes;
+
+pub use atomic::write_atomic;
+pub use hash::{InputHash, sha256_hex};
+pub use mesh::{Element, Material, Mesh, Node, NodeSet, PointMass, Section, SectionShape};
+pub use modes::{
+    Diagnostics, FORMAT_VERSION, Invariants, MAGIC, MassProperties, ModalMatrix, ModesFile,
+    ModesFileError, PrepOptions, SolverKind, Units,
+};

@@ -1,0 +1,422 @@
+//! The chassis modes file: fe-prep's output, vdyn's and vpost's input.
+//!
+//! Layout on disk (all integers little-endian):
+//!
+//! | bytes | content |
+//! |---|---|
+//! | 0..8   | magic `b"FLXMODES"` |
+//! | 8..12  | format version, u32 |
+//! | 12..20 | payload length in bytes, u64 |
+//! | 20..52 | SHA-256 of the payload |
+//! | 52..   | payload: [`ModesFile`] encoded by bincode 2 (fixed-width ints, little-endian) |
+//!
+//! The header is read first so that a wrong file, a newer format, a truncated download or
+//! a flipped bit each get their own error before the payload is decoded. The decoder has a
+//! byte limit (and the payload length is checked against the file size), so a crafted
+//! length prefix cannot make it allocate more than the file holds.
+
+use crate::mesh::Mesh;
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use std::path::{Path, PathBuf};
+
+pub const MAGIC: [u8; 8] = *b"FLXMODES";
+/// Bumped on any change of [`ModesFile`]'s fields; older versions are refused, not guessed.
+pub const FORMAT_VERSION: u32 = 1;
+const HEADER_LEN: usize = 8 + 4 + 8 + 32;
+/// Upper bound on a payload we agree to decode (4 GiB): far above a 1e6-DOF model with 50 modes.
+pub const MAX_PAYLOAD: u64 = 4 << 30;
+
+fn config() -> impl bincode::config::Config {
+    bincode::config::standard()
+        .with_little_endian()
+        .with_fixed_int_encoding()
+        .with_limit::<{ 4 << 30 }>()
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Units {
+    pub length: String,
+    pub mass: String,
+    pub time: String,
+    pub angle: String,
+}
+
+impl Default for Units {
+    fn default() -> Self {
+        Units {
+            length: "m".into(),
+            mass: "kg".into(),
+            time: "s".into(),
+            angle: "rad".into(),
+        }
+    }
+}
+
+/// Which eigen path produced the modes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SolverKind {
+    /// Dense generalized symmetric eigendecomposition of the whole model.
+    Dense,
+    /// Shift-invert block Lanczos on a sparse Cholesky factorization.
+    Sparse,
+}
+
+/// The fe-prep options that change the file's numbers (part of the cache key).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PrepOptions {
+    /// Number of elastic modes kept.
+    pub modes: usize,
+    /// Each input element was split into this many.
+    pub refine: usize,
+}
+
+/// Column-major dense matrix.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ModalMatrix {
+    pub rows: usize,
+    pub cols: usize,
+    pub data: Vec<f64>,
+}
+
+impl ModalMatrix {
+    pub fn get(&self, r: usize, c: usize) -> f64 {
+        self.data[c * self.rows + r]
+    }
+    /// The six rows (ux, uy, uz, rx, ry, rz) of node `n` for mode `a`.
+    pub fn node_mode(&self, n: usize, a: usize) -> [f64; 6] {
+        std::array::from_fn(|k| self.get(6 * n + k, a))
+    }
+}
+
+/// The second-moment inertia invariants of THEORY.md sec. 3, in the body frame (origin at
+/// `ModesFile::body_origin`, axes parallel to the input frame), for the kept modes.
+/// `S_a(x)` is mode a's displacement field; all integrals are over the chassis mass
+/// (tubes and point masses).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Invariants {
+    /// m = integral rho dV [kg].
+    pub mass: f64,
+    /// s0 = integral rho x dV [kg m] (zero up to round-off: origin at the centre of mass).
+    pub s0: [f64; 3],
+    /// s_a = integral rho S_a dV, one per mode (the mean-axis translational residual).
+    pub s: Vec<[f64; 3]>,
+    /// X00 = integral rho x x^T dV [kg m^2].
+    pub x00: [[f64; 3]; 3],
+    /// X_a0 = integral rho S_a x^T dV, one per mode.
+    pub xa0: Vec<[[f64; 3]; 3]>,
+    /// X_ab = integral rho S_a S_b^T dV, row-major over (a, b), n_m^2 entries.
+    pub xab: Vec<[[f64; 3]; 3]>,
+}
+
+/// Rigid-body mass properties of the undeformed chassis (input frame).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MassProperties {
+    pub mass: f64,
+    pub center_of_mass: [f64; 3],
+    /// Inertia tensor about the centre of mass, input axes [kg m^2].
+    pub inertia_cm: [[f64; 3]; 3],
+    /// Mass of the tubes alone and of the point masses alone [kg].
+    pub frame_mass: f64,
+    pub equipment_mass: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Diagnostics {
+    pub solver: SolverKind,
+    /// Frequencies of the six rigid-body modes found by the eigen solve [Hz] (ideally 0).
+    pub rigid_residual_hz: Vec<f64>,
+    /// max_a |s_a| / sqrt(m): mean-axis translational condition (0 for exact free-free modes).
+    pub mean_axis_translation: f64,
+    /// max_a |integral rho x~ S_a dV| / sqrt(X00 scale): mean-axis rotational condition.
+    pub mean_axis_rotation: f64,
+    /// max |B^T M B - I|.
+    pub orthonormality_error: f64,
+    /// Relative residual |K b - w^2 M b| / |K b| per mode.
+    pub eigen_residuals: Vec<f64>,
+    /// Wall times of the stages [ms]: assembly, eigen, invariants, total.
+    pub timings_ms: Vec<(String, f64)>,
+}
+
+/// Everything fe-prep writes. Field order is the on-disk order.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ModesFile {
+    /// Name and version of the program that wrote the file, e.g. "fe-prep 0.1.0".
+    pub producer: String,
+    /// Name of the chassis model (from its input file).
+    pub input_name: String,
+    /// SHA-256 (hex) of the canonical chassis input; see [`ModesFile::check_input_hash`].
+    pub input_hash: String,
+    pub options: PrepOptions,
+    pub units: Units,
+    /// The (possibly refined) mesh the modes belong to.
+    pub mesh: Mesh,
+    /// Origin of the chassis body frame in the input frame: the undeformed centre of mass.
+    pub body_origin: [f64; 3],
+    /// Elastic natural frequencies [Hz], ascending, rigid-body modes excluded.
+    pub frequencies_hz: Vec<f64>,
+    /// Mass-normalized elastic modes, 6 rows per node (ux, uy, uz, rx, ry, rz; body axes),
+    /// one column per frequency. B^T M B = I, B^T K B = diag((2 pi f)^2).
+    pub modal_matrix: ModalMatrix,
+    pub invariants: Invariants,
+    pub mass_properties: MassProperties,
+    pub diagnostics: Diagnostics,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ModesFileError {
+    #[error("{path}: cannot read: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error(
+        "{path}: not a flexvd modes file (magic bytes {found:02x?}, expected {MAGIC:02x?} \"FLXMODES\")"
+    )]
+    BadMagic { path: PathBuf, found: Vec<u8> },
+    #[error(
+        "{path}: modes file format version {found}, this program reads version {FORMAT_VERSION}; re-run fe-prep to regenerate it"
+    )]
+    UnsupportedVersion { path: PathBuf, found: u32 },
+    #[error(
+        "{path}: truncated: header says {expected} payload bytes, file has {found}; re-run fe-prep"
+    )]
+    Truncated {
+        path: PathBuf,
+        expected: u64,
+        found: u64,
+    },
+    #[error("{path}: payload length {len} exceeds the limit of {MAX_PAYLOAD} bytes")]
+    TooLarge { path: PathBuf, len: u64 },
+    #[error(
+        "{path}: corrupted: payload checksum mismatch (file says {stored}, content hashes to {actual}); re-run fe-prep"
+    )]
+    Corrupted {
+        path: PathBuf,
+        stored: String,
+        actual: String,
+    },
+    #[error("{path}: payload cannot be decoded: {message}")]
+    Decode { path: PathBuf, message: String },
+    #[error("{path}: inconsistent content: {message}")]
+    Inconsistent { path: PathBuf, message: String },
+    #[error(
+        "{path}: stale: it was made from chassis input hash {found}, but the chassis input now hashes to {expected}; re-run fe-prep"
+    )]
+    StaleInput {
+        path: PathBuf,
+        found: String,
+        expected: String,
+    },
+    #[error("cannot encode modes file: {0}")]
+    Encode(String),
+}
+
+impl ModesFile {
+    /// Encodes header and payload.
+    pub fn to_bytes(&self) -> Result<Vec<u8>, ModesFileError> {
+        let payload = bincode::serde::encode_to_vec(self, config())
+            .map_err(|e| ModesFileError::Encode(e.to_string()))?;
+        let mut out = Vec::with_capacity(HEADER_LEN + payload.len());
+        out.extend_from_slice(&MAGIC);
+        out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+        out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        out.extend_from_slice(&Sha256::digest(&payload));
+        out.extend_from_slice(&payload);
+        Ok(out)
+    }
+
+    /// Writes the file atomically (temporary file, then rename).
+    pub fn write(&self, path: &Path) -> Result<(), ModesFileError> {
+        let bytes = self.to_bytes()?;
+        crate::atomic::write_atomic(path, &bytes).map_err(|source| ModesFileError::Io {
+            path: path.to_owned(),
+            source,
+        })
+    }
+
+    /// Reads only the header: (format version, payload length). Cheap cache probe.
+    pub fn read_header(path: &Path) -> Result<(u32, u64), ModesFileError> {
+        use std::io::Read;
+        let io = |source| ModesFileError::Io {
+            path: path.to_owned(),
+            source,
+        };
+        let mut f = std::fs::File::open(path).map_err(io)?;
+        let mut h = Vec::with_capacity(HEADER_LEN);
+        f.by_ref()
+            .take(HEADER_LEN as u64)
+            .read_to_end(&mut h)
+            .map_err(io)?;
+        check_header(path, &h).map(|(v, l, _)| (v, l))
+    }
+
+    /// Reads and validates a modes file.
+    pub fn read(path: &Path) -> Result<ModesFile, ModesFileError> {
+        let bytes = std::fs::read(path).map_err(|source| ModesFileError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        Self::from_bytes(path, &bytes)
+    }
+
+    /// Decodes a modes file held in memory; `path` is only used in messages.
+    pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<ModesFile, ModesFileError> {
+        let (_, len, stored) = check_header(path, bytes)?;
+        let payload = &bytes[HEADER_LEN..];
+        if (payload.len() as u64) < len {
+            return Err(ModesFileError::Truncated {
+                path: path.to_owned(),
+                expected: len,
+                found: payload.len() as u64,
+            });
+        }
+        if payload.len() as u64 > len {
+            return Err(ModesFileError::Inconsistent {
+                path: path.to_owned(),
+                message: format!(
+                    "{} bytes after the payload of {len} bytes",
+                    payload.len() as u64 - len
+                ),
+            });
+        }
+        let actual = Sha256::digest(payload);
+        if actual.as_slice() != stored {
+            return Err(ModesFileError::Corrupted {
+                path: path.to_owned(),
+                stored: hex(&stored),
+                actual: hex(&actual),
+            });
+        }
+        let (file, used): (ModesFile, usize) = bincode::serde::decode_from_slice(payload, config())
+            .map_err(|e| ModesFileError::Decode {
+                path: path.to_owned(),
+                message: e.to_string(),
+            })?;
+        if used != payload.len() {
+            return Err(ModesFileError::Decode {
+                path: path.to_owned(),
+                message: format!("decoded {used} of {} payload bytes", payload.len()),
+            });
+        }
+        file.validate()
+            .map_err(|message| ModesFileError::Inconsistent {
+                path: path.to_owned(),
+                message,
+            })?;
+        Ok(file)
+    }
+
+    /// Checks that this file was made from the chassis input whose canonical hash is
+    /// `expected` (as computed by `flexvd_fem::Chassis::canonical_hash`).
+    pub fn check_input_hash(&self, path: &Path, expected: &str) -> Result<(), ModesFileError> {
+        if self.input_hash != expected {
+            return Err(ModesFileError::StaleInput {
+                path: path.to_owned(),
+                found: self.input_hash.clone(),
+                expected: expected.to_owned(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Structural consistency: every index in range, every dimension agreeing, every number finite.
+    pub fn validate(&self) -> Result<(), String> {
+        let m = &self.mesh;
+        let nn = m.nodes.len();
+        let nm = self.frequencies_hz.len();
+        if nm != self.options.modes {
+            return Err(format!(
+                "{nm} frequencies but options.modes = {}",
+                self.options.modes
+            ));
+        }
+        for e in &m.elements {
+            if e.nodes[0] >= nn || e.nodes[1] >= nn || e.section >= m.sections.len() {
+                return Err(format!(
+                    "element {} refers to a missing node or section",
+                    e.id
+                ));
+            }
+        }
+        for p in &m.point_masses {
+            if p.node >= nn {
+                return Err(format!(
+                    "point mass '{}' refers to node index {} of {nn}",
+                    p.name, p.node
+                ));
+            }
+        }
+        for s in &m.node_sets {
+            if let Some(&bad) = s.nodes.iter().find(|&&i| i >= nn) {
+                return Err(format!(
+                    "node set '{}' refers to node index {bad} of {nn}",
+                    s.name
+                ));
+            }
+        }
+        let b = &self.modal_matrix;
+        if b.rows != 6 * nn || b.cols != nm || b.data.len() != b.rows * b.cols {
+            return Err(format!(
+                "modal matrix is {}x{} with {} values, expected {}x{nm}",
+                b.rows,
+                b.cols,
+                b.data.len(),
+                6 * nn
+            ));
+        }
+        let inv = &self.invariants;
+        if inv.s.len() != nm || inv.xa0.len() != nm || inv.xab.len() != nm * nm {
+            return Err(format!(
+                "invariants sized for a different number of modes than {nm}"
+            ));
+        }
+        let finite = b
+            .data
+            .iter()
+            .chain(&self.frequencies_hz)
+            .all(|v| v.is_finite())
+            && inv.mass.is_finite()
+            && inv.xab.iter().flatten().flatten().all(|v| v.is_finite());
+        if !finite {
+            return Err("non-finite number in the modal matrix, frequencies or invariants".into());
+        }
+        Ok(())
+    }
+}
+
+fn hex(b: &[u8]) -> String {
+    b.iter().map(|x| format!("{x:02x}")).collect()
+}
+
+fn check_header(path: &Path, bytes: &[u8]) -> Result<(u32, u64, [u8; 32]), ModesFileError> {
+    if bytes.len() < 8 || bytes[..8] != MAGIC {
+        return Err(ModesFileError::BadMagic {
+            path: path.to_owned(),
+            found: bytes[..bytes.len().min(8)].to_vec(),
+        });
+    }
+    if bytes.len() < HEADER_LEN {
+        return Err(ModesFileError::Truncated {
+            path: path.to_owned(),
+            expected: HEADER_LEN as u64,
+            found: bytes.len() as u64,
+        });
+    }
+    let version = u32::from_le_bytes(bytes[8..12].try_into().unwrap());
+    if version != FORMAT_VERSION {
+        return Err(ModesFileError::UnsupportedVersion {
+            path: path.to_owned(),
+            found: version,
+        });
+    }
+    let len = u64::from_le_bytes(bytes[12..20].try_into().unwrap());
+    if len > MAX_PAYLOAD {
+        return Err(ModesFileError::TooLarge {
+            path: path.to_owned(),
+            len,
+        });
+    }
+    let sum: [u8; 32] = bytes[20..52].try_into().unwrap();
+    Ok((version, len, sum))
+}
