@@ -1,0 +1,295 @@
+//! The FFRF equations of the flexible body (THEORY.md sec. 2-3), exact in every direction
+//! of `q = [R, th, p]` (also off `|th| = 1`), so each block is a true derivative of the
+//! kinetic energy and can be checked by finite differences.
+//!
+//! With `r = R + A(th) u`, `u = x + S p`, the point Jacobian is `J = [I, A_k u, A S]`
+//! (`A_k = dA/dth_k`) and the convective acceleration `c = 2 (A(thd) + I) u + 2 Adot S pd`.
+//! Then `M = int rho J^T J dV` and the Lagrange-form quadratic-velocity forces are
+//! `Q_v = -int rho J^T c dV` (`d/dt T_qd - T_q = int rho J^T rddot`). Every integral is a
+//! trace against the second moments `St`, `U = int rho u u^T`, `W_a = int rho S_a u^T`,
+//! `X_ab` (THEORY.md sec. 3 "Invariants as second moments"), O(n_m^2) per call.
+//! On `|th| = 1` the rotational rows equal THEORY.md's `2 G^T (...)` forms up to a
+//! multiple of `th`, which the normalization multiplier absorbs.
+
+use super::FlexibleBody;
+use super::rotation::{frob, rotation_convective, rotation_partials, rotation_rate};
+use flexvd_mbd::body::BodyDynamics;
+use flexvd_mbd::marker::{Marker, MarkerState};
+use flexvd_mbd::rotation::{rotated_vector_partial, rotation_matrix, skew};
+use nalgebra::{DMatrix, Matrix3, Vector3, Vector4};
+
+const P0: usize = 7;
+
+fn v3(q: &[f64]) -> Vector3<f64> {
+    Vector3::new(q[0], q[1], q[2])
+}
+fn th_of(q: &[f64]) -> Vector4<f64> {
+    Vector4::new(q[3], q[4], q[5], q[6])
+}
+
+impl FlexibleBody {
+    /// Body-frame position `u` and modal Jacobian rows of a marker: at node `n` with
+    /// offset `d = point - x_n` rigidly attached to the node (`u = point + S_n p + phi_n x d`),
+    /// rows `T_n = S_n - d~ P_n`; off-node markers move with the reference frame only.
+    fn marker_rows(&self, m: &Marker, a: usize) -> Vector3<f64> {
+        match m.node {
+            Some(n) => {
+                let s = Vector3::new(
+                    self.node_mode(n, a, 0),
+                    self.node_mode(n, a, 1),
+                    self.node_mode(n, a, 2),
+                );
+                let r = Vector3::new(
+                    self.node_mode(n, a, 3),
+                    self.node_mode(n, a, 4),
+                    self.node_mode(n, a, 5),
+                );
+                s + r.cross(&(m.point - self.nodes[n]))
+            }
+            None => Vector3::zeros(),
+        }
+    }
+    fn rot_rows(&self, m: &Marker, a: usize) -> Vector3<f64> {
+        match m.node {
+            Some(n) => Vector3::new(
+                self.node_mode(n, a, 3),
+                self.node_mode(n, a, 4),
+                self.node_mode(n, a, 5),
+            ),
+            None => Vector3::zeros(),
+        }
+    }
+}
+
+impl BodyDynamics for FlexibleBody {
+    fn kind(&self) -> &'static str {
+        "flexible"
+    }
+    fn n_coords(&self) -> usize {
+        P0 + self.n_modes()
+    }
+
+    fn mass_matrix(&self, q: &[f64], mm: &mut DMatrix<f64>) {
+        let nm = self.n_modes();
+        let p = &q[P0..P0 + nm];
+        let th = th_of(q);
+        let a = rotation_matrix(&th);
+        let ak = rotation_partials(&th);
+        let (st, u) = self.first_second_moments(p);
+        mm.fill(0.0);
+        for i in 0..3 {
+            mm[(i, i)] = self.mass;
+        }
+        for k in 0..4 {
+            let c = ak[k] * st;
+            for i in 0..3 {
+                mm[(i, 3 + k)] = c[i];
+                mm[(3 + k, i)] = c[i];
+            }
+            let aku = ak[k] * u;
+            for l in k..4 {
+                let v = frob(&aku, &ak[l]);
+                mm[(3 + k, 3 + l)] = v;
+                mm[(3 + l, 3 + k)] = v;
+            }
+        }
+        let ata = a.transpose() * a;
+        for ai in 0..nm {
+            let c = a * self.s[ai];
+            for i in 0..3 {
+                mm[(i, P0 + ai)] = c[i];
+                mm[(P0 + ai, i)] = c[i];
+            }
+            let aw = a * self.w_a(ai, p);
+            for k in 0..4 {
+                let v = frob(&ak[k], &aw);
+                mm[(3 + k, P0 + ai)] = v;
+                mm[(P0 + ai, 3 + k)] = v;
+            }
+            for b in ai..nm {
+                let v = frob(&ata, &self.xab[ai * nm + b]);
+                mm[(P0 + ai, P0 + b)] = v;
+                mm[(P0 + b, P0 + ai)] = v;
+            }
+        }
+    }
+
+    fn quadratic_velocity_forces(&self, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        let nm = self.n_modes();
+        let (p, pd) = (&q[P0..P0 + nm], &qd[P0..P0 + nm]);
+        let th = th_of(q);
+        let thd = th_of(qd);
+        let a = rotation_matrix(&th);
+        let ak = rotation_partials(&th);
+        let adot = rotation_rate(&ak, &thd);
+        let c2 = rotation_convective(&thd);
+        let mut st = self.s0;
+        let mut u = self.x00;
+        let mut sb_pd = Vector3::zeros();
+        let mut wsum_pd = Matrix3::zeros();
+        let at = a.transpose();
+        for ai in 0..nm {
+            let w = self.w_a(ai, p);
+            st += self.s[ai] * p[ai];
+            u += (self.xa0[ai].transpose() + w) * p[ai];
+            sb_pd += self.s[ai] * pd[ai];
+            wsum_pd += w * pd[ai];
+            // Q_p,a = -[tr(A^T C2 W_a^T) + 2 tr(A^T Adot Y_a)]
+            let y = self.y_a(ai, pd);
+            out[P0 + ai] = -(frob(&a, &(c2 * w.transpose())) + 2.0 * frob(&a, &(adot * y)));
+        }
+        let _ = at;
+        let qr = -(c2 * st + adot * sb_pd * 2.0);
+        out[..3].copy_from_slice(qr.as_slice());
+        let c2u = c2 * u;
+        let aw = adot * wsum_pd * 2.0;
+        for k in 0..4 {
+            out[3 + k] = -(frob(&ak[k], &c2u) + frob(&ak[k], &aw));
+        }
+    }
+
+    fn add_internal_forces(&self, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        // Elastic and material damping forces act on the modal coordinates only
+        // (THEORY.md sec. 6: no coupling with the reference motion).
+        for a in 0..self.n_modes() {
+            out[P0 + a] -= self.omega2[a] * q[P0 + a] + self.modal_damping[a] * qd[P0 + a];
+        }
+    }
+
+    fn strain_energy(&self, q: &[f64]) -> f64 {
+        (0..self.n_modes())
+            .map(|a| 0.5 * self.omega2[a] * q[P0 + a] * q[P0 + a])
+            .sum()
+    }
+
+    fn add_gravity_forces(&self, q: &[f64], g: &Vector3<f64>, out: &mut [f64]) {
+        // V = -g . (m R + A St): Q = -grad V (THEORY.md sec. 6 with exact th partials).
+        let nm = self.n_modes();
+        let p = &q[P0..P0 + nm];
+        let th = th_of(q);
+        let a = rotation_matrix(&th);
+        let ak = rotation_partials(&th);
+        let (st, _) = self.first_second_moments(p);
+        for i in 0..3 {
+            out[i] += self.mass * g[i];
+        }
+        for k in 0..4 {
+            out[3 + k] += g.dot(&(ak[k] * st));
+        }
+        let ag = a.transpose() * g;
+        for ai in 0..nm {
+            out[P0 + ai] += ag.dot(&self.s[ai]);
+        }
+    }
+
+    fn gravity_potential(&self, q: &[f64], g: &Vector3<f64>) -> f64 {
+        let nm = self.n_modes();
+        let (st, _) = self.first_second_moments(&q[P0..P0 + nm]);
+        -g.dot(&(v3(q) * self.mass + rotation_matrix(&th_of(q)) * st))
+    }
+
+    fn kinetic_energy(&self, q: &[f64], qd: &[f64]) -> f64 {
+        // T = 1/2 int rho |Rdot + Adot u + A S pd|^2, term by term.
+        let nm = self.n_modes();
+        let (p, pd) = (&q[P0..P0 + nm], &qd[P0..P0 + nm]);
+        let th = th_of(q);
+        let a = rotation_matrix(&th);
+        let adot = rotation_rate(&rotation_partials(&th), &th_of(qd));
+        let (st, u) = self.first_second_moments(p);
+        let rd = v3(qd);
+        let mut sb_pd = Vector3::zeros();
+        let mut wsum_pd = Matrix3::zeros();
+        let mut spd2 = 0.0;
+        let ata = a.transpose() * a;
+        for ai in 0..nm {
+            sb_pd += self.s[ai] * pd[ai];
+            wsum_pd += self.w_a(ai, p) * pd[ai];
+            for b in 0..nm {
+                spd2 += pd[ai] * pd[b] * frob(&ata, &self.xab[ai * nm + b]);
+            }
+        }
+        0.5 * self.mass * rd.norm_squared()
+            + rd.dot(&(adot * st + a * sb_pd))
+            + 0.5 * frob(&(adot * u), &adot)
+            + frob(&adot, &(a * wsum_pd))
+            + 0.5 * spd2
+    }
+
+    fn momentum(&self, q: &[f64], qd: &[f64]) -> (Vector3<f64>, Vector3<f64>) {
+        let nm = self.n_modes();
+        let (p, pd) = (&q[P0..P0 + nm], &qd[P0..P0 + nm]);
+        let th = th_of(q);
+        let a = rotation_matrix(&th);
+        let adot = rotation_rate(&rotation_partials(&th), &th_of(qd));
+        let (st, u) = self.first_second_moments(p);
+        let (r, rd) = (v3(q), v3(qd));
+        let mut sb_pd = Vector3::zeros();
+        let mut wsum_pd = Matrix3::zeros();
+        for ai in 0..nm {
+            sb_pd += self.s[ai] * pd[ai];
+            wsum_pd += self.w_a(ai, p) * pd[ai];
+        }
+        let lin = rd * self.mass + adot * st + a * sb_pd;
+        // int rho (A u) x (Adot u + A S pd): the axial vector of int (b a^T - a b^T).
+        let ba = adot * u * a.transpose() + a * wsum_pd * a.transpose();
+        let k = ba - ba.transpose();
+        let rel = Vector3::new(k[(2, 1)], k[(0, 2)], k[(1, 0)]);
+        let ang = r.cross(&lin) + (a * st).cross(&rd) + rel;
+        (lin, ang)
+    }
+
+    fn marker_kinematics(&self, m: &Marker, q: &[f64], qd: &[f64], out: &mut MarkerState) {
+        // Paper eqns 15-18: the point carries the nodal translation, the axes the nodal
+        // small rotation, a direction v becoming A (I + phi~) v.
+        let nm = self.n_modes();
+        let (p, pd) = (&q[P0..P0 + nm], &qd[P0..P0 + nm]);
+        let th = th_of(q);
+        let thd = th_of(qd);
+        let a = rotation_matrix(&th);
+        let mut u = m.point;
+        let mut u_rate = Vector3::zeros();
+        let mut phi = Vector3::zeros();
+        let mut phi_rate = Vector3::zeros();
+        for ai in 0..nm {
+            let t = self.marker_rows(m, ai);
+            let r = self.rot_rows(m, ai);
+            u += t * p[ai];
+            u_rate += t * pd[ai];
+            phi += r * p[ai];
+            phi_rate += r * pd[ai];
+        }
+        let b = rotated_vector_partial(&th, &u);
+        out.position = v3(q) + a * u;
+        out.velocity = v3(qd) + b * thd + a * u_rate;
+        out.jac_pos.fill(0.0);
+        out.jac_pos
+            .fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&Matrix3::identity());
+        out.jac_pos.fixed_view_mut::<3, 4>(0, 3).copy_from(&b);
+        for ai in 0..nm {
+            let c = a * self.marker_rows(m, ai);
+            out.jac_pos.fixed_view_mut::<3, 1>(0, P0 + ai).copy_from(&c);
+        }
+        out.conv_pos = rotated_vector_partial(&thd, &u) * thd
+            + rotated_vector_partial(&th, &u_rate) * thd * 2.0;
+        for k in 0..3 {
+            let v0 = m.axes.column(k).into_owned();
+            let v = v0 + phi.cross(&v0);
+            let v_rate = phi_rate.cross(&v0);
+            let bv = rotated_vector_partial(&th, &v);
+            out.axes[k] = a * v;
+            out.axes_dot[k] = bv * thd + a * v_rate;
+            out.jac_axes[k].fill(0.0);
+            out.jac_axes[k].fixed_view_mut::<3, 4>(0, 3).copy_from(&bv);
+            for ai in 0..nm {
+                let c = a * self.rot_rows(m, ai).cross(&v0);
+                out.jac_axes[k]
+                    .fixed_view_mut::<3, 1>(0, P0 + ai)
+                    .copy_from(&c);
+            }
+            out.conv_axes[k] = rotated_vector_partial(&thd, &v) * thd
+                + rotated_vector_partial(&th, &v_rate) * thd * 2.0;
+        }
+        let _ = skew;
+    }
+}
