@@ -235,7 +235,8 @@ mod tests {
         let e: nalgebra::SVector<f64, 12> =
             nalgebra::SVector::from_fn(|i, _| ((i * 7 % 5) as f64) - 1.7);
         let d = 1e-6;
-        for (s, ty, tz) in [(0.0 + d, e[4], e[5]), (1.0 - d, e[10], e[11])] {
+        // The cubic extends smoothly past the ends, so central differences at s = 0, 1 are fine.
+        for (s, ty, tz) in [(0.0, e[4], e[5]), (1.0, e[10], e[11])] {
             let up = shape_function(l, s + d, 0.0, 0.0) * e;
             let um = shape_function(l, s - d, 0.0, 0.0) * e;
             let slope = (up - um) / (2.0 * d * l);

@@ -96,11 +96,6 @@ fn normalize_signs(v: &mut Mat<f64>) {
     }
 }
 
-/// Rigid modes are those whose eigenvalue is below this fraction of the first elastic one
-/// (round-off rigid eigenvalues sit near eps * ||K|| / ||M||; the first elastic one of any
-/// real structure is many orders above that).
-const RIGID_GAP: f64 = 1e-6;
-
 /// All eigenpairs of the dense pencil (K, M), ascending, vectors M-orthonormal.
 pub fn dense_gevd(kd: &Mat<f64>, md: &Mat<f64>) -> Result<(Vec<f64>, Mat<f64>), EigenError> {
     let n = kd.nrows();
@@ -124,7 +119,25 @@ pub fn dense_gevd(kd: &Mat<f64>, md: &Mat<f64>) -> Result<(Vec<f64>, Mat<f64>), 
     Ok((vals, vecs))
 }
 
-pub fn dense(k: &Triplets, m: &Triplets, n_modes: usize) -> Result<Eigen, EigenError> {
+/// Rigid-body modes M-orthonormalized (Cholesky of their 6x6 Gram matrix).
+fn m_orthonormal(md: &Mat<f64>, rigid: &Mat<f64>) -> Result<Mat<f64>, EigenError> {
+    let g = rigid.transpose() * md * rigid;
+    let gl = g
+        .llt(Side::Lower)
+        .map_err(|_| EigenError::MassNotDefinite)?;
+    let mut zt = rigid.transpose().to_owned();
+    gl.L().solve_lower_triangular_in_place(&mut zt);
+    Ok(zt.transpose().to_owned())
+}
+
+/// Dense path. `rigid` holds the six analytic rigid-body modes (any basis): they are
+/// projected out exactly in the refinement, so the mean-axis conditions hold to round-off.
+pub fn dense(
+    k: &Triplets,
+    m: &Triplets,
+    rigid: &Mat<f64>,
+    n_modes: usize,
+) -> Result<Eigen, EigenError> {
     let n = k.n;
     if n_modes + 6 > n {
         return Err(EigenError::TooManyModes {
@@ -132,28 +145,112 @@ pub fn dense(k: &Triplets, m: &Triplets, n_modes: usize) -> Result<Eigen, EigenE
             available: n.saturating_sub(6),
         });
     }
-    let (all, vecs) = dense_gevd(&k.to_dense(), &m.to_dense())?;
-    let first_elastic = all[6];
-    let zero = all
-        .iter()
-        .filter(|&&x| x.abs() < RIGID_GAP * first_elastic.abs())
-        .count();
-    if zero != 6 || first_elastic <= 0.0 {
+    let md = m.to_dense();
+    let (all, vecs) = dense_gevd(&k.to_dense(), &md)?;
+    // Identify the rigid-body modes by subspace, not by eigenvalue: on refined meshes the
+    // dense solver's absolute error (~eps * lambda_max) exceeds 1 rad^2/s^2, so a zero
+    // eigenvalue is not recognisable by size. A computed vector is rigid when most of its
+    // M-norm lies in the span of the six analytic rigid modes.
+    let z = m_orthonormal(&md, rigid)?;
+    let mz = &md * &z;
+    let scan = (n_modes + 12).min(n);
+    let overlap = mz.transpose() * vecs.subcols(0, scan);
+    let is_rigid: Vec<bool> = (0..scan)
+        .map(|j| (0..6).map(|i| overlap[(i, j)].powi(2)).sum::<f64>() > 0.5)
+        .collect();
+    let rigid_lambdas: Vec<f64> = (0..scan).filter(|&j| is_rigid[j]).map(|j| all[j]).collect();
+    if rigid_lambdas.len() != 6 {
         return Err(EigenError::RigidModes {
-            found: zero,
+            found: rigid_lambdas.len(),
             lambdas: all[..all.len().min(8)].to_vec(),
         });
     }
-    let mut vecs = vecs.subcols(6, n_modes).to_owned();
+    let elastic: Vec<usize> = (0..n)
+        .filter(|&j| j >= scan || !is_rigid[j])
+        .take((n_modes + 6).min(n - 6))
+        .collect();
+    let start = Mat::from_fn(n, elastic.len(), |i, c| vecs[(i, elastic[c])]);
+    let (lambdas, mut vecs) = refine(&k.to_dense(), &md, &z, &start, n_modes)?;
+    // A mechanism (a zero-energy mode that is not rigid) shows up as an elastic eigenvalue
+    // at zero once refined: below (2 pi 1 mHz)^2.
+    if lambdas[0] < (2.0 * std::f64::consts::PI * 1e-3).powi(2) {
+        return Err(EigenError::RigidModes {
+            found: 7,
+            lambdas: lambdas.clone(),
+        });
+    }
     normalize_signs(&mut vecs);
     Ok(Eigen {
-        lambdas: all[6..6 + n_modes].to_vec(),
+        lambdas,
         vectors: vecs,
-        rigid_lambdas: all[..6].to_vec(),
+        rigid_lambdas,
         sparse: false,
         iterations: 0,
         solves: 0,
     })
+}
+/// Upper bound on the shift-invert refinement steps of the dense path (each gains
+/// (lambda_k - sigma) / (lambda_guard - sigma); a handful usually suffice).
+const REFINE_STEPS_MAX: usize = 40;
+
+/// Cleans up the dense eigenpairs: the dense solver's error is ~eps ||L^-1 K L^-T||, set by
+/// the stiffest element, not by the low modes we keep. A few steps of shift-invert subspace
+/// iteration with Rayleigh-Ritz (sigma below zero, rigid modes projected out) shrink it by
+/// (lambda_k - sigma) / (lambda_guard - sigma) per step, to round-off in the low modes.
+/// `start` holds the approximate elastic vectors (at least `n_modes`, a few more as guard).
+pub fn refine(
+    kd: &Mat<f64>,
+    md: &Mat<f64>,
+    rigid: &Mat<f64>,
+    start: &Mat<f64>,
+    n_modes: usize,
+) -> Result<(Vec<f64>, Mat<f64>), EigenError> {
+    let n = kd.nrows();
+    let guard = start.ncols();
+    let mut x = start.clone();
+    // sigma = -(2 pi 1 Hz)^2: K - sigma M is definite and well conditioned.
+    let sigma = -(2.0 * std::f64::consts::PI).powi(2);
+    let c = Mat::from_fn(n, n, |i, j| kd[(i, j)] - sigma * md[(i, j)]);
+    let cl = c
+        .llt(Side::Lower)
+        .map_err(|_| EigenError::ShiftNotDefinite { sigma })?;
+    let mr = md * rigid;
+    let k_norm = (0..n)
+        .map(|i| (0..n).map(|j| kd[(i, j)].abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let mut vals = vec![0.0; guard];
+    for _ in 0..REFINE_STEPS_MAX {
+        let mut y = md * &x;
+        cl.solve_in_place(&mut y);
+        // Project out the analytic rigid modes (M-orthonormal).
+        let cr = mr.transpose() * &y;
+        y -= rigid * &cr;
+        let kr = y.transpose() * kd * &y;
+        let mrr = y.transpose() * md * &y;
+        let (v, z) = dense_gevd(
+            &Mat::from_fn(guard, guard, |i, j| 0.5 * (kr[(i, j)] + kr[(j, i)])),
+            &Mat::from_fn(guard, guard, |i, j| 0.5 * (mrr[(i, j)] + mrr[(j, i)])),
+        )?;
+        x = &y * &z;
+        vals = v;
+        // Done when every kept pair's residual is at 1e-10 or at the round-off floor.
+        let kx = kd * x.subcols(0, n_modes);
+        let mx = md * x.subcols(0, n_modes);
+        let done = (0..n_modes).all(|a| {
+            let (mut num, mut den, mut xx) = (0.0f64, 0.0f64, 0.0f64);
+            for r in 0..n {
+                num += (kx[(r, a)] - vals[a] * mx[(r, a)]).powi(2);
+                den += kx[(r, a)].powi(2);
+                xx += x[(r, a)].powi(2);
+            }
+            let den = den.sqrt().max(f64::MIN_POSITIVE);
+            num.sqrt() / den <= (1e-10f64).max(100.0 * f64::EPSILON * k_norm * xx.sqrt() / den)
+        });
+        if done {
+            break;
+        }
+    }
+    Ok((vals[..n_modes].to_vec(), x.subcols(0, n_modes).to_owned()))
 }
 
 /// y = A x for a CSC matrix (both triangles stored).
@@ -294,6 +391,13 @@ pub fn sparse(
     let mut iterations = 0usize;
     let mut tmp = Mat::zeros(n, 1);
 
+    let k_norm = {
+        let mut rows = vec![0.0f64; n];
+        for &(i, _, v) in &k.entries {
+            rows[i] += v.abs();
+        }
+        rows.into_iter().fold(0.0, f64::max)
+    };
     let (ritz_vals, ritz_vecs) = loop {
         // Orthogonalize the new block against the rigid modes and the basis (twice, which is
         // enough for full re-orthogonalization in floating point) and append it.
@@ -337,38 +441,56 @@ pub fn sparse(
         let x = vb * y.subcols(0, take);
         let kx = basis.kv.subcols(0, len) * y.subcols(0, take);
         let mx = basis.mv.subcols(0, len) * y.subcols(0, take);
-        let mut converged = 0;
+        // Per-pair test. The floor is the round-off in K x itself (~ n_row eps |K| |x|,
+        // bounded by 100 eps ||K||_inf ||x|| / ||K x||): on ill-conditioned meshes (short
+        // stiff elements next to soft global modes) it lies above `tol`, and asking for
+        // more would never end.
+        let mut unconverged: Vec<usize> = Vec::new();
         let mut worst = 0.0f64;
         for i in 0..take {
-            let mut num = 0.0f64;
-            let mut den = 0.0f64;
+            let (mut num, mut den, mut xx) = (0.0f64, 0.0f64, 0.0f64);
             for r in 0..n {
                 let res = kx[(r, i)] - th[i] * mx[(r, i)];
                 num += res * res;
                 den += kx[(r, i)] * kx[(r, i)];
+                xx += x[(r, i)] * x[(r, i)];
             }
-            let rel = (num / den.max(f64::MIN_POSITIVE)).sqrt();
-            worst = worst.max(rel);
-            if rel <= opts.tol && converged == i {
-                converged += 1;
+            let den = den.max(f64::MIN_POSITIVE).sqrt();
+            let rel = num.sqrt() / den;
+            let floor = 100.0 * f64::EPSILON * k_norm * xx.sqrt() / den;
+            worst = worst.max(rel / opts.tol.max(floor));
+            if rel > opts.tol.max(floor) {
+                unconverged.push(i);
             }
         }
-        if take == n_modes && converged == n_modes {
+        if take == n_modes && unconverged.is_empty() {
             break (th[..take].to_vec(), x);
+        }
+        if std::env::var_os("FLEXVD_LANCZOS_DEBUG").is_some() {
+            eprintln!(
+                "lanczos it {iterations}: basis {len}, unconverged {unconverged:?}, worst residual/tolerance {worst:.2e}"
+            );
         }
         if iterations >= opts.max_iterations {
             return Err(EigenError::LanczosNoConvergence {
                 iterations,
-                residual: worst,
+                residual: worst * opts.tol,
                 tol: opts.tol,
             });
         }
-        // Next directions: the lowest unconverged Ritz vectors (computed before a restart
-        // rewrites the basis). With an exact shift-invert operator this spans the same space
-        // as the next block-Krylov block, and it stays meaningful after a restart.
-        let start = converged.min(len.saturating_sub(b));
-        let cnt = b.min(len - start);
-        let x_next = vb * y.subcols(start, cnt);
+        // Next directions: the operator applied to the lowest unconverged Ritz vectors, then
+        // to the next Ritz vectors past the wanted ones (computed before a restart rewrites
+        // the basis). With an exact shift-invert operator this spans the next block-Krylov
+        // block, and it stays meaningful after a restart.
+        let mut pick: Vec<usize> = unconverged.iter().copied().take(b).collect();
+        let mut extra = take;
+        while pick.len() < b && extra < len {
+            pick.push(extra);
+            extra += 1;
+        }
+        let cnt = pick.len();
+        let ysel = Mat::from_fn(len, cnt, |r, c| y[(r, pick[c])]);
+        let x_next = vb * &ysel;
         // Restart when full: keep the best Ritz vectors (already M-orthonormal).
         if len + cnt > max_basis {
             let keep = (n_modes + b).min(len);

@@ -78,16 +78,11 @@ pub fn prepare(input: &Chassis, settings: &PrepSettings) -> Result<Prepared, Eig
         Method::Sparse => true,
         Method::Auto => mesh.dof() > AUTO_DENSE_MAX_DOF,
     };
+    let rigid = rigid_modes(mesh, origin);
     let eig = if sparse {
-        eigen::sparse(
-            &k,
-            &m,
-            &rigid_modes(mesh, origin),
-            settings.modes,
-            settings.sparse,
-        )?
+        eigen::sparse(&k, &m, &rigid, settings.modes, settings.sparse)?
     } else {
-        eigen::dense(&k, &m, settings.modes)?
+        eigen::dense(&k, &m, &rigid, settings.modes)?
     };
     let t_eig = t1.elapsed().as_secs_f64() * 1e3;
 

@@ -1,0 +1,160 @@
+//! The end-of-run summary, human and JSON, from the modes file alone (so a cache hit
+//! prints the same numbers as the run that made the file).
+
+use flexvd_files::ModesFile;
+use serde_json::json;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The paper's four lowest free-free frequencies (Sec. 9) [Hz].
+pub const PAPER_HZ: [f64; 4] = [4.57, 6.03, 7.36, 11.19];
+
+pub struct Summary<'a> {
+    f: &'a ModesFile,
+    source: String,
+    out: String,
+    cached: bool,
+}
+
+impl<'a> Summary<'a> {
+    pub fn new(f: &'a ModesFile, source: &str, out: &Path, cached: bool) -> Self {
+        Summary {
+            f,
+            source: source.into(),
+            out: out.display().to_string(),
+            cached,
+        }
+    }
+
+    pub fn json(&self) -> serde_json::Value {
+        let f = self.f;
+        let mp = &f.mass_properties;
+        json!({
+            "chassis": self.source,
+            "name": f.input_name,
+            "output": self.out,
+            "cached": self.cached,
+            "input_hash": f.input_hash,
+            "format_version": flexvd_files::FORMAT_VERSION,
+            "nodes": f.mesh.nodes.len(),
+            "elements": f.mesh.elements.len(),
+            "dof": f.mesh.dof(),
+            "refine": f.options.refine,
+            "mass": mp.mass,
+            "frame_mass": mp.frame_mass,
+            "equipment_mass": mp.equipment_mass,
+            "center_of_mass": mp.center_of_mass,
+            "inertia": mp.inertia_cm,
+            "frequencies_hz": f.frequencies_hz,
+            "paper_frequencies_hz": PAPER_HZ,
+            "rigid_residual_hz": f.diagnostics.rigid_residual_hz,
+            "mean_axis_translation": f.diagnostics.mean_axis_translation,
+            "mean_axis_rotation": f.diagnostics.mean_axis_rotation,
+            "orthonormality_error": f.diagnostics.orthonormality_error,
+            "eigen_residuals": f.diagnostics.eigen_residuals,
+            "solver": format!("{:?}", f.diagnostics.solver).to_lowercase(),
+            "timings_ms": f.diagnostics.timings_ms.iter().map(|(k, v)| (k.clone(), json!(v))).collect::<serde_json::Map<_, _>>(),
+        })
+    }
+
+    pub fn human(&self) -> String {
+        let f = self.f;
+        let mp = &f.mass_properties;
+        let mut s = String::new();
+        let _ = writeln!(s, "chassis   {} ({})", f.input_name, self.source);
+        let _ = writeln!(
+            s,
+            "output    {}{}",
+            self.out,
+            if self.cached { " (cached)" } else { "" }
+        );
+        let _ = writeln!(
+            s,
+            "mesh      {} nodes, {} elements, {} DOF (refine {})",
+            f.mesh.nodes.len(),
+            f.mesh.elements.len(),
+            f.mesh.dof(),
+            f.options.refine
+        );
+        let _ = writeln!(
+            s,
+            "mass      {:.2} kg (tubes {:.2}, equipment {:.2}); paper 989.0",
+            mp.mass, mp.frame_mass, mp.equipment_mass
+        );
+        let c = mp.center_of_mass;
+        let _ = writeln!(
+            s,
+            "CoM       ({:.4}, {:.4}, {:.4}) m; paper (1.4529, 0.3687, -0.756)",
+            c[0], c[1], c[2]
+        );
+        let i = mp.inertia_cm;
+        let _ = writeln!(
+            s,
+            "inertia   roll Ixx {:.1}, yaw Iyy {:.1}, pitch Izz {:.1} kg m^2; paper 375 / 1405 / 1115",
+            i[0][0], i[1][1], i[2][2]
+        );
+        let _ = writeln!(
+            s,
+            "products  Ixy {:.2e}, Ixz {:.2e}, Iyz {:.2e} kg m^2",
+            i[0][1], i[0][2], i[1][2]
+        );
+        let _ = writeln!(
+            s,
+            "modes     ({} solver)",
+            format!("{:?}", f.diagnostics.solver).to_lowercase()
+        );
+        let _ = writeln!(s, "   #   f [Hz]   paper [Hz]   diff    residual");
+        for (k, fr) in f.frequencies_hz.iter().enumerate() {
+            let paper = PAPER_HZ
+                .get(k)
+                .map(|p| format!("{p:10.2}   {:+5.1} %", 100.0 * (fr / p - 1.0)))
+                .unwrap_or_else(|| "         -        ".into());
+            let _ = writeln!(
+                s,
+                "  {:2}  {:7.3}   {paper}  {:.1e}",
+                k + 1,
+                fr,
+                f.diagnostics
+                    .eigen_residuals
+                    .get(k)
+                    .copied()
+                    .unwrap_or(f64::NAN)
+            );
+        }
+        let rr: Vec<String> = f
+            .diagnostics
+            .rigid_residual_hz
+            .iter()
+            .map(|v| format!("{v:.1e}"))
+            .collect();
+        let _ = writeln!(
+            s,
+            "rigid     six rigid-body modes excluded, residual frequencies [{}] Hz",
+            rr.join(", ")
+        );
+        let _ = writeln!(
+            s,
+            "mean axis translation {:.1e}, rotation {:.1e}; |B^T M B - I| = {:.1e}",
+            f.diagnostics.mean_axis_translation,
+            f.diagnostics.mean_axis_rotation,
+            f.diagnostics.orthonormality_error
+        );
+        let t: Vec<String> = f
+            .diagnostics
+            .timings_ms
+            .iter()
+            .map(|(k, v)| format!("{k} {v:.1} ms"))
+            .collect();
+        let _ = writeln!(
+            s,
+            "timings   {}{}",
+            t.join(", "),
+            if self.cached {
+                " (of the run that wrote the file)"
+            } else {
+                ""
+            }
+        );
+        s
+    }
+}
