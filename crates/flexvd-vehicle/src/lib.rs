@@ -6,3 +6,8 @@
 //! in the engine is special-cased for vehicles.
 
 pub mod flexible;
+pub mod road;
+pub mod run;
+pub mod signals;
+pub mod tire;
+pub mod vehicle;

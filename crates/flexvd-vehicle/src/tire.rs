@@ -1,0 +1,93 @@
+//! Point-contact tire (THEORY.md sec. 6, paper eqn 30): `delta` is the height of the wheel
+//! centre above the road directly below it, `pen = radius - delta`, and the vertical
+//! force through the wheel centre is `F = k pen^2 + c pen_dot` while `pen > 0`, clamped at
+//! zero so the tire never pulls; the wheel may leave the ground. No fore-and-aft force
+//! (the paper's wheels do not roll).
+
+use crate::road::Road;
+use flexvd_mbd::force::{ForceElement, ForceInput, add_point_force};
+use nalgebra::Vector3;
+use std::sync::Arc;
+
+#[derive(Debug, Clone)]
+pub struct Tire {
+    pub name: String,
+    /// Marker at the wheel centre.
+    pub marker: usize,
+    /// Undeformed radius [m].
+    pub radius: f64,
+    /// Quadratic stiffness `k` [N/m^2].
+    pub stiffness: f64,
+    /// Radial damping [N s/m] (0 in the paper).
+    pub damping: f64,
+    pub road: Arc<Road>,
+}
+
+/// The tire's state at one evaluation.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct TireState {
+    /// Penetration `radius - delta` [m] (negative: off the ground).
+    pub penetration: f64,
+    pub penetration_rate: f64,
+    /// Vertical force [N] (>= 0).
+    pub force: f64,
+    /// Road height under the wheel centre [m].
+    pub road_height: f64,
+    pub piece: u32,
+}
+
+impl Tire {
+    pub fn evaluate(&self, input: &ForceInput) -> TireState {
+        let m = &input.marker_states[self.marker];
+        let (r, v) = (m.position, m.velocity);
+        let h = self.road.height(r.x, r.z);
+        let pen = self.radius - (r.y - h.h);
+        // d/dt of h(x(t), z(t)) along the wheel centre's path.
+        let pen_rate = -(v.y - h.dh_dx * v.x - h.dh_dz * v.z);
+        let force = if pen > 0.0 {
+            (self.stiffness * pen * pen + self.damping * pen_rate).max(0.0)
+        } else {
+            0.0
+        };
+        TireState {
+            penetration: pen,
+            penetration_rate: pen_rate,
+            force,
+            road_height: h.h,
+            piece: self.road.piece(r.x, r.z),
+        }
+    }
+}
+
+impl ForceElement for Tire {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn kind(&self) -> &'static str {
+        "tire"
+    }
+    fn add_forces(&self, input: &ForceInput, q_out: &mut [f64]) -> f64 {
+        let s = self.evaluate(input);
+        if s.force > 0.0 {
+            add_point_force(input, self.marker, &Vector3::new(0.0, s.force, 0.0), q_out);
+        }
+        s.force
+    }
+    /// `k pen^3 / 3` while in contact: the potential of the elastic part on a level road.
+    /// Over a bump the vertical-only force is not conservative (THEORY.md "What to
+    /// verify"), so the energy balance is only a check on flat ground.
+    fn potential_energy(&self, input: &ForceInput) -> f64 {
+        let s = self.evaluate(input);
+        if s.penetration > 0.0 {
+            self.stiffness * s.penetration.powi(3) / 3.0
+        } else {
+            0.0
+        }
+    }
+    /// In contact or not, and the road piece under the wheel: the force law is smooth
+    /// within each combination.
+    fn regime(&self, input: &ForceInput) -> u32 {
+        let s = self.evaluate(input);
+        (s.penetration > 0.0) as u32 | (s.piece << 1)
+    }
+}

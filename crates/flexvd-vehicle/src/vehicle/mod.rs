@@ -1,0 +1,296 @@
+//! The vehicle description (TOML, documented in docs/vehicle-format.md; the paper's
+//! vehicle is fixtures/dune-buggy-vehicle.toml, embedded as [`DUNE_BUGGY`]) and its
+//! loading: parse with located errors, validate, find and check the chassis modes file.
+//! `build.rs` compiles a description into a `flexvd_mbd::Model`; `statics.rs` computes the
+//! spring preloads that carry the static corner loads.
+
+pub mod build;
+pub mod statics;
+
+pub use build::{ChassisModel, Vehicle, build};
+
+use crate::flexible::MaterialDamping;
+use crate::road::FeatureDescription;
+use flexvd_fem::Chassis;
+use flexvd_files::{ModesFile, ModesFileError};
+use flexvd_mbd::description::ModelError;
+use flexvd_mbd::settings::{IntegratorSettings, OutputSettings, RunSettings};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// The paper's damped vehicle (fixtures/dune-buggy-vehicle.toml).
+pub const DUNE_BUGGY: &str = include_str!("../../../../fixtures/dune-buggy-vehicle.toml");
+/// The same with 0 % modal damping (fixtures/dune-buggy-vehicle-undamped.toml).
+pub const DUNE_BUGGY_UNDAMPED: &str =
+    include_str!("../../../../fixtures/dune-buggy-vehicle-undamped.toml");
+/// Where fe-prep writes its modes file by default (relative to the working directory).
+pub const DEFAULT_MODES_PATH: &str = "out/dune-buggy.modes";
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleDescription {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    /// m/s^2, inertial.
+    pub gravity: [f64; 3],
+    pub chassis: ChassisDescription,
+    pub wheels: Vec<WheelDescription>,
+    #[serde(default)]
+    pub road: RoadDescription,
+    #[serde(default)]
+    pub integrator: IntegratorSettings,
+    #[serde(default)]
+    pub output: OutputSettings,
+    #[serde(default)]
+    pub run: RunSettings,
+    /// Initial velocity of every body (m/s, inertial): the vehicle's speed.
+    pub velocity: [f64; 3],
+    /// Chassis nodes whose relative vertical deflection is logged (Figs. 8-9): A minus B.
+    pub deflection_points: [String; 2],
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChassisDescription {
+    /// `"embedded"` (the dune-buggy chassis built into fe-prep) or a chassis TOML path
+    /// relative to the vehicle file: the input the modes file must have been made from.
+    pub input: String,
+    /// Modes file path (relative to the working directory); the CLI may override it.
+    #[serde(default = "default_modes_path")]
+    pub modes_file: String,
+    /// Number of modes used (the file's first ones).
+    pub modes: usize,
+    #[serde(default)]
+    pub damping: MaterialDamping,
+}
+
+fn default_modes_path() -> String {
+    DEFAULT_MODES_PATH.into()
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WheelDescription {
+    pub name: String,
+    /// "front" or "rear": the axle, for the static load split.
+    pub axle: String,
+    /// Mass of wheel and trailing arm, at the wheel centre [kg].
+    pub mass: f64,
+    /// Principal inertias about the wheel centre, inertial axes at rest [kg m^2].
+    pub inertia: [f64; 3],
+    /// Wheel centre, initial (Table 2) [m].
+    pub centre: [f64; 3],
+    /// Chassis node set holding the revolute pivot node.
+    pub pivot: String,
+    /// Pivot axis (inertial, initial; the lateral Z axis for trailing arms).
+    #[serde(default = "lateral")]
+    pub axis: [f64; 3],
+    pub spring: SpringDescription,
+    pub tire: TireDescription,
+}
+
+fn lateral() -> [f64; 3] {
+    [0.0, 0.0, 1.0]
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpringDescription {
+    /// Chassis node set of the upper mount.
+    pub chassis_node: String,
+    /// Lower mount on the trailing arm (inertial, initial) [m].
+    pub arm_point: [f64; 3],
+    pub stiffness: f64,
+    #[serde(default)]
+    pub damping: f64,
+    /// Travel before the jounce (compression) and rebound stops, about the design length.
+    pub jounce: f64,
+    pub rebound: f64,
+    /// Slope beyond the stops as a multiple of `stiffness` (the paper: 5).
+    #[serde(default = "five")]
+    pub stop_factor: f64,
+    /// Free length [m]; omitted: chosen so that the spring carries its static corner load
+    /// at the design (Table 2) position.
+    pub free_length: Option<f64>,
+}
+
+fn five() -> f64 {
+    5.0
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TireDescription {
+    pub radius: f64,
+    /// N/m^2 (`F = k pen^2`).
+    pub stiffness: f64,
+    #[serde(default)]
+    pub damping: f64,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoadDescription {
+    #[serde(default)]
+    pub ground_height: f64,
+    #[serde(default)]
+    pub features: Vec<FeatureDescription>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum VehicleError {
+    #[error(transparent)]
+    Description(#[from] ModelError),
+    #[error(
+        "{path}: the chassis modes file is missing; create it with `cargo run --release -p fe-prep -- --modes {modes} --output {path}` (or `fe-prep` for the default {DEFAULT_MODES_PATH})"
+    )]
+    ModesMissing { path: PathBuf, modes: usize },
+    #[error(
+        "{source}\n  the modes file does not belong to this vehicle's chassis; regenerate it with `cargo run --release -p fe-prep -- --modes {modes} --output {path}`"
+    )]
+    ModesStale {
+        path: PathBuf,
+        modes: usize,
+        source: ModesFileError,
+    },
+    #[error("{0}")]
+    Modes(#[from] ModesFileError),
+    #[error("chassis input: {0}")]
+    Chassis(#[from] flexvd_fem::ChassisError),
+}
+
+/// Parses and validates a vehicle description; `file` names it in messages.
+pub fn parse(text: &str, file: &str) -> Result<VehicleDescription, ModelError> {
+    let de = toml::de::Deserializer::parse(text)
+        .map_err(|e| ModelError::from_toml(file, text, "", e))?;
+    let desc: VehicleDescription = serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        ModelError::from_toml(file, text, &path, e.into_inner())
+    })?;
+    validate(&desc).map_err(|(path, msg)| ModelError::at_path(file, text, &path, msg))?;
+    Ok(desc)
+}
+
+fn positive(path: String, v: f64) -> Result<(), (String, String)> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err((path, format!("{v}: expected a finite value > 0")))
+    }
+}
+fn non_negative(path: String, v: f64) -> Result<(), (String, String)> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err((path, format!("{v}: expected a finite value >= 0")))
+    }
+}
+
+fn validate(d: &VehicleDescription) -> Result<(), (String, String)> {
+    if d.wheels.is_empty() {
+        return Err(("wheels".into(), "no wheels: expected at least one".into()));
+    }
+    d.chassis
+        .damping
+        .validate()
+        .map_err(|m| ("chassis.damping".into(), m))?;
+    for (i, w) in d.wheels.iter().enumerate() {
+        let p = |f: &str| format!("wheels[{i}].{f}");
+        positive(p("mass"), w.mass)?;
+        for k in 0..3 {
+            positive(p(&format!("inertia[{k}]")), w.inertia[k])?;
+        }
+        if w.axle != "front" && w.axle != "rear" {
+            return Err((
+                p("axle"),
+                format!("'{}': expected \"front\" or \"rear\"", w.axle),
+            ));
+        }
+        if d.wheels[..i].iter().any(|o| o.name == w.name) {
+            return Err((p("name"), format!("duplicate wheel name '{}'", w.name)));
+        }
+        positive(p("spring.stiffness"), w.spring.stiffness)?;
+        non_negative(p("spring.damping"), w.spring.damping)?;
+        non_negative(p("spring.jounce"), w.spring.jounce)?;
+        non_negative(p("spring.rebound"), w.spring.rebound)?;
+        positive(p("spring.stop_factor"), w.spring.stop_factor)?;
+        if let Some(l) = w.spring.free_length {
+            positive(p("spring.free_length"), l)?;
+        }
+        positive(p("tire.radius"), w.tire.radius)?;
+        positive(p("tire.stiffness"), w.tire.stiffness)?;
+        non_negative(p("tire.damping"), w.tire.damping)?;
+        let a = w.axis;
+        if !(a[0] * a[0] + a[1] * a[1] + a[2] * a[2] > 1e-12) {
+            return Err((
+                p("axis"),
+                format!("{a:?}: zero length, expected a direction"),
+            ));
+        }
+    }
+    for (i, f) in d.road.features.iter().enumerate() {
+        f.validate()
+            .map_err(|m| (format!("road.features[{i}]"), m))?;
+    }
+    if d.chassis.modes == 0 {
+        // Allowed (a rigid-like chassis), nothing to check.
+    }
+    Ok(())
+}
+
+/// Loads a vehicle file.
+pub fn load_file(path: &Path) -> Result<VehicleDescription, ModelError> {
+    let text = std::fs::read_to_string(path).map_err(|e| ModelError::io(path, e))?;
+    parse(&text, &path.display().to_string())
+}
+
+/// The chassis input the description names (`base_dir` resolves relative paths).
+pub fn chassis_input(d: &VehicleDescription, base_dir: &Path) -> Result<Chassis, VehicleError> {
+    if d.chassis.input == "embedded" {
+        Ok(Chassis::dune_buggy())
+    } else {
+        Ok(Chassis::from_file(&base_dir.join(&d.chassis.input))?)
+    }
+}
+
+/// Reads the modes file at `path` and checks that it was made from `chassis` (a stale or
+/// foreign file is an error that names the fe-prep command to run).
+pub fn load_modes(path: &Path, chassis: &Chassis, modes: usize) -> Result<ModesFile, VehicleError> {
+    if !path.exists() {
+        return Err(VehicleError::ModesMissing {
+            path: path.to_owned(),
+            modes,
+        });
+    }
+    let file = ModesFile::read(path).map_err(|e| match e {
+        ModesFileError::UnsupportedVersion { .. } | ModesFileError::Truncated { .. } => {
+            VehicleError::ModesStale {
+                path: path.to_owned(),
+                modes,
+                source: e,
+            }
+        }
+        e => VehicleError::Modes(e),
+    })?;
+    file.check_input_hash(path, &chassis.canonical_hash())
+        .map_err(|source| VehicleError::ModesStale {
+            path: path.to_owned(),
+            modes,
+            source,
+        })?;
+    if file.frequencies_hz.len() < modes {
+        return Err(VehicleError::ModesStale {
+            path: path.to_owned(),
+            modes,
+            source: ModesFileError::Inconsistent {
+                path: path.to_owned(),
+                message: format!(
+                    "it holds {} modes, the vehicle uses {modes}",
+                    file.frequencies_hz.len()
+                ),
+            },
+        });
+    }
+    Ok(file)
+}
