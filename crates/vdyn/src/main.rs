@@ -1,1 +1,247 @@
-fn main() {}
+//! vdyn: run the flexible dune buggy over the bump and write an MCAP log. A table of
+//! contents: parse the options, load and check the inputs, run with a progress bar, log,
+//! summarize, and map the outcome to the exit code (0 done, 1 failed, 130 interrupted).
+
+mod summary;
+
+use anyhow::{Context, Result, bail};
+use clap::Parser;
+use flexvd_mbd::settings::Method;
+use flexvd_mbd::{Control, Solver};
+use flexvd_vehicle::flexible::MaterialDamping;
+use flexvd_vehicle::log::{LogMetadata, McapLog, RunStatus};
+use flexvd_vehicle::run::{RunOptions, run};
+use flexvd_vehicle::vehicle::{self, ChassisModel};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "vdyn",
+    version,
+    about = "Flexible multibody dynamics of the Agrawal & Shabana (1986) dune buggy: runs the bump case and writes an MCAP log",
+    after_help = "Examples:
+  vdyn                                   the paper's damped bump run (embedded vehicle, modes from out/dune-buggy.modes)
+  vdyn --undamped -o out/undamped.mcap   the same with 0 % modal damping
+  vdyn --vehicle my-buggy.toml --t-end 2 a vehicle file (docs/vehicle-format.md)
+  vdyn --method dop853 --rtol 1e-9       the reference integrator
+  vdyn --no-equilibrium                  start from Table 2 as given
+
+The modes file comes from fe-prep: `cargo run --release -p fe-prep` writes out/dune-buggy.modes."
+)]
+struct Cli {
+    /// Vehicle description (TOML); default: the embedded paper vehicle.
+    #[arg(long)]
+    vehicle: Option<PathBuf>,
+    /// Use the undamped chassis (0 % modal damping; the embedded undamped twin when no --vehicle).
+    #[arg(long)]
+    undamped: bool,
+    /// Chassis modes file (default: the vehicle's, out/dune-buggy.modes).
+    #[arg(long)]
+    modes_file: Option<PathBuf>,
+    /// Number of modes to use (default: the vehicle's).
+    #[arg(long)]
+    modes: Option<usize>,
+    /// MCAP log to write (default: out/vdyn-damped.mcap or out/vdyn-undamped.mcap).
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// End time [s] (default: the vehicle's, 4 s).
+    #[arg(long)]
+    t_end: Option<f64>,
+    #[arg(long)]
+    rtol: Option<f64>,
+    #[arg(long)]
+    atol: Option<f64>,
+    /// Integrator: adams (the paper's) or dop853 / dopri5 (reference).
+    #[arg(long)]
+    method: Option<String>,
+    /// Output samples per second.
+    #[arg(long)]
+    sample_rate: Option<f64>,
+    /// Start from the described positions instead of static equilibrium.
+    #[arg(long)]
+    no_equilibrium: bool,
+    /// No progress bar and no summary.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+fn main() {
+    match real_main() {
+        Ok(code) => std::process::exit(code),
+        Err(e) => {
+            eprintln!("vdyn: error: {e:#}");
+            std::process::exit(1);
+        }
+    }
+}
+
+fn real_main() -> Result<i32> {
+    let cli = Cli::parse();
+    let (text, file_name, base) = match &cli.vehicle {
+        Some(p) => (
+            std::fs::read_to_string(p).with_context(|| format!("{}: cannot read", p.display()))?,
+            p.display().to_string(),
+            p.parent().map(|d| d.to_path_buf()).unwrap_or_default(),
+        ),
+        None if cli.undamped => (
+            vehicle::DUNE_BUGGY_UNDAMPED.to_string(),
+            "(embedded) dune-buggy-vehicle-undamped.toml".into(),
+            PathBuf::from("."),
+        ),
+        None => (
+            vehicle::DUNE_BUGGY.to_string(),
+            "(embedded) dune-buggy-vehicle.toml".into(),
+            PathBuf::from("."),
+        ),
+    };
+    let mut desc = vehicle::parse(&text, &file_name)?;
+    if cli.undamped {
+        desc.chassis.damping = MaterialDamping::Modal { ratio: 0.0 };
+    }
+    if let Some(n) = cli.modes {
+        desc.chassis.modes = n;
+    }
+    if let Some(t) = cli.t_end {
+        if !(t > 0.0 && t.is_finite()) {
+            bail!("--t-end {t}: expected a positive time in seconds");
+        }
+        desc.run.t_end = t;
+    }
+    if let Some(r) = cli.rtol {
+        desc.integrator.rtol = r;
+    }
+    if let Some(a) = cli.atol {
+        desc.integrator.atol = a;
+    }
+    if let Some(m) = &cli.method {
+        desc.integrator.method = match m.as_str() {
+            "adams" => Method::Adams,
+            "dop853" => Method::Dop853,
+            "dopri5" => Method::Dopri5,
+            _ => bail!("--method {m}: expected adams, dop853 or dopri5"),
+        };
+    }
+    if let Some(r) = cli.sample_rate {
+        if !(r > 0.0 && r.is_finite()) {
+            bail!("--sample-rate {r}: expected a positive rate in 1/s");
+        }
+        desc.output.sample_rate = r;
+    }
+    if cli.no_equilibrium {
+        desc.run.equilibrium = false;
+    }
+    let chassis = vehicle::chassis_input(&desc, &base)?;
+    let modes_path = cli
+        .modes_file
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(&desc.chassis.modes_file));
+    let chassis_file = (desc.chassis.input != "embedded").then(|| base.join(&desc.chassis.input));
+    let modes = vehicle::load_modes(
+        &modes_path,
+        &chassis,
+        chassis_file.as_deref(),
+        desc.chassis.modes,
+    )?;
+    let veh = vehicle::build(&desc, &modes, ChassisModel::Flexible { modes: None })
+        .map_err(|e| anyhow::anyhow!("{file_name}: {e}"))?;
+    let model_copy = vehicle::build(&desc, &modes, ChassisModel::Flexible { modes: None })
+        .map_err(|e| anyhow::anyhow!("{file_name}: {e}"))?
+        .model;
+    let mut solver = Solver::new(model_copy);
+
+    let damped = !matches!(desc.chassis.damping, MaterialDamping::Modal { ratio } if ratio == 0.0);
+    let output = cli.output.clone().unwrap_or_else(|| {
+        PathBuf::from(if damped {
+            "out/vdyn-damped.mcap"
+        } else {
+            "out/vdyn-undamped.mcap"
+        })
+    });
+    if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("{}: cannot create the output folder", dir.display()))?;
+    }
+    let versions = [
+        ("vdyn", env!("CARGO_PKG_VERSION")),
+        ("flexvd-vehicle", env!("CARGO_PKG_VERSION")),
+        ("modes_producer", modes.producer.as_str()),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v.to_string()))
+    .collect();
+    let meta = LogMetadata {
+        vehicle_file: file_name.clone(),
+        vehicle_text: text.clone(),
+        modes_path: modes_path.display().to_string(),
+        versions,
+        extra_settings: Default::default(),
+    };
+    let mut log = McapLog::create(&output, &veh, &meta).map_err(anyhow::Error::msg)?;
+
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        // A second Ctrl-C while finishing is left to the default handler's successor: ignore errors.
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
+    }
+    let opts = RunOptions::from_vehicle(&veh);
+    let rate = desc.output.sample_rate;
+    let bar = if cli.quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        let b = indicatif::ProgressBar::new((opts.t_end * rate).round() as u64 + 1);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} t = {msg} s [{bar:40}] {percent}% ({elapsed} elapsed, ETA {eta})",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    };
+    let mut log_error: Option<String> = None;
+    let (summary, failure) = run(&veh, &mut solver, &opts, |s, sig| {
+        if let Err(e) = log.write_sample(&veh, s, sig) {
+            log_error = Some(e.to_string());
+            return Control::Stop;
+        }
+        bar.inc(1);
+        bar.set_message(format!("{:.3}", s.t));
+        if stop.load(Ordering::SeqCst) {
+            Control::Stop
+        } else {
+            Control::Continue
+        }
+    });
+    bar.finish_and_clear();
+    let (status, message, code) = if let Some(e) = &failure {
+        (RunStatus::Failed, e.to_string(), 1)
+    } else if let Some(e) = &log_error {
+        (RunStatus::Failed, format!("writing the log: {e}"), 1)
+    } else if summary.interrupted {
+        (
+            RunStatus::Interrupted,
+            format!("interrupted at t = {:.4} s", summary.t_reached),
+            130,
+        )
+    } else {
+        (RunStatus::Completed, String::new(), 0)
+    };
+    let finish = log.finish(summary.t_reached, status, &message);
+    if !cli.quiet {
+        summary::print(&veh, &summary, &output);
+    }
+    finish.with_context(|| format!("{}: cannot finalize the log", output.display()))?;
+    match status {
+        RunStatus::Failed => eprintln!(
+            "vdyn: run failed: {message} (log up to the failure in {})",
+            output.display()
+        ),
+        RunStatus::Interrupted => {
+            eprintln!("vdyn: {message}; log finalized in {}", output.display())
+        }
+        RunStatus::Completed => {}
+    }
+    Ok(code)
+}

@@ -142,17 +142,14 @@ pub struct RoadDescription {
 pub enum VehicleError {
     #[error(transparent)]
     Description(#[from] ModelError),
+    #[error("{path}: the chassis modes file is missing; create it with `{command}`")]
+    ModesMissing { path: PathBuf, command: String },
     #[error(
-        "{path}: the chassis modes file is missing; create it with `cargo run --release -p fe-prep -- --modes {modes} --output {path}` (or `fe-prep` for the default {DEFAULT_MODES_PATH})"
-    )]
-    ModesMissing { path: PathBuf, modes: usize },
-    #[error(
-        "{source}\n  the modes file does not belong to this vehicle's chassis; regenerate it with `cargo run --release -p fe-prep -- --modes {modes} --output {path}`"
+        "{cause}\n  the modes file does not fit this vehicle's chassis; regenerate it with `{command}`"
     )]
     ModesStale {
-        path: PathBuf,
-        modes: usize,
-        source: ModesFileError,
+        command: String,
+        cause: ModesFileError,
     },
     #[error("{0}")]
     Modes(#[from] ModesFileError),
@@ -254,36 +251,56 @@ pub fn chassis_input(d: &VehicleDescription, base_dir: &Path) -> Result<Chassis,
     }
 }
 
+/// The fe-prep command that writes the modes file at `path` for `chassis_file` (None:
+/// the embedded chassis) with `modes` modes.
+pub fn fe_prep_command(path: &Path, modes: usize, chassis_file: Option<&Path>) -> String {
+    let mut c = "cargo run --release -p fe-prep --".to_string();
+    if let Some(f) = chassis_file {
+        c += &format!(" --chassis {}", f.display());
+    }
+    if modes != 4 {
+        c += &format!(" --modes {modes}");
+    }
+    if path != Path::new(DEFAULT_MODES_PATH) {
+        c += &format!(" --out {}", path.display());
+    }
+    c.trim_end_matches(" --").to_string()
+}
+
 /// Reads the modes file at `path` and checks that it was made from `chassis` (a stale or
-/// foreign file is an error that names the fe-prep command to run).
-pub fn load_modes(path: &Path, chassis: &Chassis, modes: usize) -> Result<ModesFile, VehicleError> {
+/// foreign file is an error that names the fe-prep command to run; `chassis_file` is the
+/// chassis input's path for that command, None for the embedded one).
+pub fn load_modes(
+    path: &Path,
+    chassis: &Chassis,
+    chassis_file: Option<&Path>,
+    modes: usize,
+) -> Result<ModesFile, VehicleError> {
+    let command = fe_prep_command(path, modes, chassis_file);
     if !path.exists() {
         return Err(VehicleError::ModesMissing {
             path: path.to_owned(),
-            modes,
+            command,
         });
     }
     let file = ModesFile::read(path).map_err(|e| match e {
         ModesFileError::UnsupportedVersion { .. } | ModesFileError::Truncated { .. } => {
             VehicleError::ModesStale {
-                path: path.to_owned(),
-                modes,
-                source: e,
+                command: command.clone(),
+                cause: e,
             }
         }
         e => VehicleError::Modes(e),
     })?;
     file.check_input_hash(path, &chassis.canonical_hash())
-        .map_err(|source| VehicleError::ModesStale {
-            path: path.to_owned(),
-            modes,
-            source,
+        .map_err(|cause| VehicleError::ModesStale {
+            command: command.clone(),
+            cause,
         })?;
     if file.frequencies_hz.len() < modes {
         return Err(VehicleError::ModesStale {
-            path: path.to_owned(),
-            modes,
-            source: ModesFileError::Inconsistent {
+            command,
+            cause: ModesFileError::Inconsistent {
                 path: path.to_owned(),
                 message: format!(
                     "it holds {} modes, the vehicle uses {modes}",
