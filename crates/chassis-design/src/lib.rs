@@ -239,7 +239,7 @@ impl Design {
             for n in &e.nodes {
                 writeln!(
                     s,
-                    "  {{ name = \"{}@{}\", node = {}, mass = {:.6} }},",
+                    "  {{ name = \"{}@{}\", node = {}, mass = {:.9} }},",
                     e.name,
                     n,
                     lookup(n)?,
@@ -257,7 +257,7 @@ impl Design {
             if f.aspect.is_some() {
                 writeln!(
                     s,
-                    "[[sections]]\nname = \"{}\"\nshape = \"box\"\nheight = {:.6}\nwidth = {:.6}\nwall = {:.6}",
+                    "[[sections]]\nname = \"{}\"\nshape = \"box\"\nheight = {:.9}\nwidth = {:.9}\nwall = {:.9}",
                     f.name,
                     d * a.sqrt(),
                     d / a.sqrt(),
@@ -266,7 +266,7 @@ impl Design {
             } else {
                 writeln!(
                     s,
-                    "[[sections]]\nname = \"{}\"\nshape = \"tube\"\nouter_diameter = {:.6}\nwall = {:.6}",
+                    "[[sections]]\nname = \"{}\"\nshape = \"tube\"\nouter_diameter = {:.9}\nwall = {:.9}",
                     f.name,
                     d,
                     d * f.wall_ratio
@@ -451,7 +451,15 @@ pub struct Calibrated {
 /// The first mode past the targets is kept at least this factor above the last target.
 pub const SEPARATION: f64 = 1.03;
 
+/// Iteration cap: the search creeps (mode crossings near the 5th mode make the objective
+/// non-smooth) long after every target is within 1 %; a fixed cap keeps it short and, with
+/// sequential arithmetic, exactly reproducible.
+pub const MAX_ITERATIONS: usize = 80;
+
 pub fn calibrate(design: &Design, log: &mut dyn FnMut(&str)) -> Result<Calibrated> {
+    // Sequential linear algebra: a parallel reduction's order depends on thread timing, and
+    // the search must follow the same path on every run and machine to reproduce the fixture.
+    faer::set_global_parallelism(faer::Par::Seq);
     // Parameters: ln D of each tunable family, then ln aspect of each aspect-tunable one.
     let tunable: Vec<usize> = (0..design.family.len())
         .filter(|&i| design.family[i].tune)
@@ -504,7 +512,7 @@ pub fn calibrate(design: &Design, log: &mut dyn FnMut(&str)) -> Result<Calibrate
     let (mut r, mut p, mut f) = resid(&x)?;
     let mut mu = 1e-2;
     let mut it = 0;
-    while it < 300 {
+    while it < MAX_ITERATIONS {
         it += 1;
         let worst = (0..nf).map(|i| r[i].abs()).fold(0.0, f64::max);
         log(&format!(
@@ -634,4 +642,48 @@ pub fn mode_report(design: &Design, p: &Params, modes: usize) -> Result<String> 
         writeln!(out)?;
     }
     Ok(out)
+}
+
+/// Checks that a fixture is what the design calibrates to: same topology and node
+/// positions, and section properties and point masses within `rel` (the calibration's
+/// floating-point path may differ in the last digits between machines, and the fixture
+/// prints six decimals).
+pub fn compare_fixture(design: &Design, p: &Params, fixture_text: &str, rel: f64) -> Result<()> {
+    let want = design.chassis(p)?;
+    let have = Chassis::from_toml_str(fixture_text, Path::new("fixture"))
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let (a, b) = (&want.mesh, &have.mesh);
+    if a.nodes != b.nodes
+        || a.elements.len() != b.elements.len()
+        || a.point_masses.len() != b.point_masses.len()
+    {
+        bail!("fixture topology or node positions differ from the design");
+    }
+    let close = |x: f64, y: f64| (x - y).abs() <= rel * x.abs().max(y.abs());
+    for (s, t) in a.sections.iter().zip(&b.sections) {
+        if s.name != t.name
+            || !close(s.area, t.area)
+            || !close(s.iy, t.iy)
+            || !close(s.iz, t.iz)
+            || !close(s.torsion, t.torsion)
+        {
+            bail!(
+                "section '{}' differs: design {:?} vs fixture {:?}",
+                s.name,
+                (s.area, s.iy, s.iz),
+                (t.area, t.iy, t.iz)
+            );
+        }
+    }
+    for (m, n) in a.point_masses.iter().zip(&b.point_masses) {
+        if m.name != n.name || m.node != n.node || !close(m.mass, n.mass) {
+            bail!(
+                "point mass '{}' differs: design {} kg vs fixture {} kg",
+                m.name,
+                m.mass,
+                n.mass
+            );
+        }
+    }
+    Ok(())
 }

@@ -90,12 +90,13 @@ fn main() -> Result<()> {
     let text = design.chassis_toml(&cal.params, &header)?;
     if cli.check {
         let old = std::fs::read_to_string(&cli.out)?;
-        if old != text {
-            bail!(
-                "{} is not what the design calibrates to; run scripts/calibrate-chassis.sh",
+        // 1e-8: the fixture prints 9 decimals; the search is sequential and deterministic.
+        chassis_design::compare_fixture(&design, &cal.params, &old, 1e-8).map_err(|e| {
+            anyhow::anyhow!(
+                "{} is not what the design calibrates to ({e}); run scripts/calibrate-chassis.sh",
                 cli.out.display()
-            );
-        }
+            )
+        })?;
         eprintln!("{} is up to date", cli.out.display());
         return Ok(());
     }

@@ -1,0 +1,47 @@
+//! The committed fixture is what the committed design calibrates to (issue 2: "the
+//! calibration must be reproducible").
+
+use chassis_design::{Design, calibrate, compare_fixture};
+use std::path::Path;
+
+#[test]
+fn fixture_is_reproduced_by_the_calibration() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let design = Design::from_file(&root.join("fixtures/design/dune-buggy-design.toml")).unwrap();
+    let cal = calibrate(&design, &mut |_| {}).unwrap();
+    let fixture = std::fs::read_to_string(root.join("fixtures/dune-buggy-chassis.toml")).unwrap();
+    // 1e-8: the fixture prints 9 decimals and the (sequential) search is deterministic.
+    compare_fixture(&design, &cal.params, &fixture, 1e-8).unwrap();
+    // And the calibration met its own frequency bar (3 %, the issue's).
+    for (f, t) in cal.frequencies.iter().zip(&design.targets.frequencies_hz) {
+        assert!((f / t - 1.0).abs() < 0.03, "{f} vs {t}");
+    }
+}
+
+#[test]
+fn mass_solve_meets_the_mass_targets_exactly() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let design = Design::from_file(&root.join("fixtures/design/dune-buggy-design.toml")).unwrap();
+    let nom = design.nominal();
+    let masses = design.solve_masses(&nom.diameters, &nom.aspects).unwrap();
+    let p = chassis_design::Params {
+        diameters: nom.diameters,
+        aspects: nom.aspects,
+        masses,
+    };
+    let mp = flexvd_fem::massprops::mass_properties(&design.chassis(&p).unwrap().mesh);
+    // The seven mass equations are solved to round-off; the chassis text prints masses with
+    // 9 decimals (34 lumps: < 1e-7 kg in all), so 1e-6 relative bounds what is left.
+    assert!((mp.mass - 989.0).abs() < 1e-6 * 989.0, "{}", mp.mass);
+    for (c, w) in mp.center_of_mass.iter().zip([1.4529, 0.3687, -0.756]) {
+        assert!((c - w).abs() < 1e-6, "{c}");
+    }
+    for (k, w) in [375.0, 1405.0, 1115.0].iter().enumerate() {
+        assert!(
+            (mp.inertia_cm[k][k] - w).abs() < 1e-6 * w,
+            "{}",
+            mp.inertia_cm[k][k]
+        );
+    }
+    assert!(mp.inertia_cm[0][1].abs() < 1e-5);
+}
