@@ -1,0 +1,115 @@
+//! The vdyn binary end to end in a temporary folder: the missing-modes message, a short
+//! run whose MCAP log reads back with the crate's reader (and the Python `mcap` package
+//! when installed), and a run killed midway whose file is still readable.
+
+use std::path::Path;
+use std::process::Command;
+
+fn vdyn(dir: &Path, args: &[&str]) -> std::process::Output {
+    let out = Command::new(env!("CARGO_BIN_EXE_vdyn"))
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("vdyn runs");
+    eprintln!(
+        "vdyn {args:?} in {}: {}\nstdout: {}\nstderr: {}",
+        dir.display(),
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn write_modes(dir: &Path) {
+    let p = flexvd_fem::prepare(&flexvd_fem::Chassis::dune_buggy(), &Default::default()).unwrap();
+    std::fs::create_dir_all(dir.join("out")).unwrap();
+    p.file.write(&dir.join("out/dune-buggy.modes")).unwrap();
+}
+
+#[test]
+fn missing_modes_file_names_the_fe_prep_command() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = vdyn(dir.path(), &["--quiet"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("out/dune-buggy.modes") && err.contains("cargo run --release -p fe-prep"));
+}
+
+#[test]
+fn a_run_logs_every_channel_and_reads_back() {
+    let dir = tempfile::tempdir().unwrap();
+    write_modes(dir.path());
+    let out = vdyn(dir.path(), &["--t-end", "0.5", "-o", "log.mcap"]);
+    assert!(out.status.success());
+    let log = flexvd_vehicle::log::read_log(&dir.path().join("log.mcap")).unwrap();
+    assert!(!log.truncated);
+    // 0.5 s at 200 samples/s: 101 samples (both ends) on every data channel.
+    for topic in ["/state", "/chassis", "/forces", "/energy", "/diagnostics"] {
+        assert_eq!(log.messages[topic].len(), 101, "{topic}");
+    }
+    assert_eq!(log.messages["/run_status"][0]["status"], "completed");
+    assert_eq!(
+        log.messages["/chassis"][0]["p"].as_array().unwrap().len(),
+        4
+    );
+    for m in ["vehicle", "modes", "versions", "settings", "model"] {
+        assert!(log.metadata.contains_key(m), "{m}");
+    }
+    assert!(log.metadata["vehicle"]["toml"].contains("half_sine_bump"));
+    // The independent Python reader, where installed (.ci installs it).
+    let py = Command::new("python3")
+        .arg("-c")
+        .arg("import sys; from mcap.reader import make_reader; r = make_reader(open(sys.argv[1], 'rb')); print(sum(1 for _ in r.iter_messages(topics=['/chassis'])))")
+        .arg(dir.path().join("log.mcap"))
+        .output();
+    if let Ok(o) = py {
+        if o.status.success() {
+            assert_eq!(String::from_utf8_lossy(&o.stdout).trim(), "101");
+        } else {
+            eprintln!(
+                "python mcap not available: {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+        }
+    }
+}
+
+#[test]
+fn a_killed_run_leaves_a_readable_log() {
+    let dir = tempfile::tempdir().unwrap();
+    write_modes(dir.path());
+    // A long run with a high sample rate, killed (SIGKILL) once a few chunks are flushed.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_vdyn"))
+        .current_dir(dir.path())
+        .args([
+            "--t-end",
+            "400",
+            "--sample-rate",
+            "1000",
+            "-q",
+            "-o",
+            "killed.mcap",
+        ])
+        .spawn()
+        .unwrap();
+    let path = dir.path().join("killed.mcap");
+    let t0 = std::time::Instant::now();
+    while std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0) < 400_000 {
+        assert!(t0.elapsed().as_secs() < 60, "log did not grow");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let log = flexvd_vehicle::log::read_log(&path).unwrap();
+    assert!(log.truncated);
+    let n = log.messages["/chassis"].len();
+    assert!(n >= 100, "{n} samples survived");
+    // Samples are in order and complete up to the cut.
+    let t: Vec<f64> = log.messages["/chassis"]
+        .iter()
+        .map(|m| m["t"].as_f64().unwrap())
+        .collect();
+    assert!(t.windows(2).all(|w| w[1] > w[0]));
+    assert!(log.metadata.contains_key("modes"));
+}
