@@ -1,1 +1,51 @@
-fn main() {}
+//! The paper run (4 s, damped, static equilibrium first, 200 Hz samples, no log) with 4,
+//! 10 and 20 modes: wall time per run; steps and function evaluations are printed once
+//! per configuration (real-time factor = 4 s / wall time).
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use flexvd_mbd::{Control, Solver};
+use flexvd_vehicle::run::{RunOptions, run};
+use flexvd_vehicle::vehicle::{self, ChassisModel};
+
+fn paper(c: &mut Criterion) {
+    let modes = flexvd_fem::prepare(
+        &flexvd_fem::Chassis::dune_buggy(),
+        &flexvd_fem::PrepSettings {
+            modes: 20,
+            ..Default::default()
+        },
+    )
+    .unwrap()
+    .file;
+    let mut g = c.benchmark_group("paper_run_4s");
+    g.sample_size(10);
+    for nm in [4usize, 10, 20] {
+        let mut d = vehicle::parse(vehicle::DUNE_BUGGY, "fixture").unwrap();
+        d.chassis.modes = nm;
+        let v = vehicle::build(&d, &modes, ChassisModel::Flexible { modes: None }).unwrap();
+        let once = || {
+            let mut s = Solver::new(
+                vehicle::build(&d, &modes, ChassisModel::Flexible { modes: None })
+                    .unwrap()
+                    .model,
+            );
+            let (sum, err) = run(&v, &mut s, &RunOptions::from_vehicle(&v), |_, _| Control::Continue);
+            assert!(err.is_none());
+            sum
+        };
+        let s = once();
+        eprintln!(
+            "{nm} modes: {} steps, {} rejected, {} f-evals, wall {:.1} ms, {:.0}x real time",
+            s.stats.steps,
+            s.stats.rejected_steps,
+            s.stats.function_evaluations,
+            s.wall_time.as_secs_f64() * 1e3,
+            s.real_time_factor()
+        );
+        g.bench_function(format!("{nm}_modes"), |b| b.iter(once));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, paper);
+criterion_main!(benches);
