@@ -157,3 +157,54 @@ fn axial_and_torsion_modes_converge_to_the_rod_closed_forms() {
     assert!(found(w_axial) < bound, "axial {}", found(w_axial));
     assert!(found(w_tors) < bound, "torsion {}", found(w_tors));
 }
+
+#[test]
+fn slender_round_tube_free_free_matches_closed_form() {
+    // A real tube section (D = 10 mm, t = 1 mm, L = 10 m): the radius of gyration
+    // r = 3.2 mm makes the rotary-inertia shift of mode 3 (beta_3 r)^2 / 2 ~ 7e-6, well
+    // inside the 1e-4 bar, so Euler-Bernoulli still applies.
+    let n = 20;
+    let mut s = String::from("name = \"tube\"\nnodes = [\n");
+    for i in 0..=n {
+        s += &format!(
+            "  {{ id = {}, xyz = [{}, 0.0, 0.0] }},\n",
+            i + 1,
+            10.0 * i as f64 / n as f64
+        );
+    }
+    s += "]\nelements = [\n";
+    for i in 0..n {
+        s += &format!(
+            "  {{ id = {}, nodes = [{}, {}], section = \"t\" }},\n",
+            i + 1,
+            i + 1,
+            i + 2
+        );
+    }
+    s += "]\n[material]\nyoungs_modulus = 2.0e11\npoisson_ratio = 0.29\ndensity = 7830.0\n";
+    s += "[[sections]]\nname = \"t\"\nshape = \"tube\"\nouter_diameter = 0.01\nwall = 0.001\n";
+    let ch = flexvd_fem::Chassis::from_toml_str(&s, std::path::Path::new("tube.toml")).unwrap();
+    let p = prepare(
+        &ch,
+        &PrepSettings {
+            modes: 6,
+            method: Method::Dense,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let (ro, ri): (f64, f64) = (0.005, 0.004);
+    let i = std::f64::consts::PI / 4.0 * (ro.powi(4) - ri.powi(4));
+    let a = std::f64::consts::PI * (ro * ro - ri * ri);
+    for (k, bl) in FREE_FREE.iter().enumerate() {
+        let exact = bl * bl / 100.0 * (2.0e11 * i / (7830.0 * a)).sqrt();
+        for j in 0..2 {
+            let w = p.eigen.lambdas[2 * k + j].sqrt();
+            assert!(
+                (w / exact - 1.0).abs() < 1e-4,
+                "tube mode {}: {w} vs {exact}",
+                k + 1
+            );
+        }
+    }
+}
