@@ -29,7 +29,9 @@ fn paper(c: &mut Criterion) {
                     .unwrap()
                     .model,
             );
-            let (sum, err) = run(&v, &mut s, &RunOptions::from_vehicle(&v), |_, _| Control::Continue);
+            let (sum, err) = run(&v, &mut s, &RunOptions::from_vehicle(&v), |_, _| {
+                Control::Continue
+            });
             assert!(err.is_none());
             sum
         };
