@@ -1,5 +1,6 @@
 //! The paper's bump runs (DATA.md "The test run"): the right-front wheel meets the bump at
-//! 3.00 s, 5 % modal damping lowers the A-B deflection amplitude after the bump, the state
+//! 3.00 s, 5 % modal damping lowers the chassis vibration after the bump (every mode, and the
+//! A-B deflection by what the suspension damping leaves to it), the state
 //! at 4 s converges with the tolerance, and the Adams method agrees with DOP853.
 
 mod common;
@@ -12,6 +13,9 @@ struct Run {
     summary: RunSummary,
     t: Vec<f64>,
     ab: Vec<f64>,
+    /// Modal coordinates of the chassis and their rates, per sample.
+    p: Vec<Vec<f64>>,
+    pd: Vec<Vec<f64>>,
     q_end: Vec<f64>,
 }
 
@@ -19,11 +23,14 @@ fn paper_run(desc: &VehicleDescription, modes: &flexvd_files::ModesFile) -> Run 
     let v = common::build(desc, modes, ChassisModel::Flexible { modes: None });
     let mut solver =
         Solver::new(common::build(desc, modes, ChassisModel::Flexible { modes: None }).model);
-    let (mut t, mut ab) = (vec![], vec![]);
+    let (mut t, mut ab, mut p, mut pd) = (vec![], vec![], vec![], vec![]);
     let mut q_end = vec![];
+    let o = v.model.bodies[v.chassis].offset;
     let (summary, err) = run(&v, &mut solver, &RunOptions::from_vehicle(&v), |s, sig| {
         t.push(sig.t);
         ab.push(sig.ab_deflection);
+        p.push(s.data.q.as_slice()[o + 7..o + 7 + v.n_modes].to_vec());
+        pd.push(s.data.qdot.as_slice()[o + 7..o + 7 + v.n_modes].to_vec());
         q_end = s.data.q.as_slice().to_vec();
         Control::Continue
     });
@@ -32,27 +39,60 @@ fn paper_run(desc: &VehicleDescription, modes: &flexvd_files::ModesFile) -> Run 
         summary,
         t,
         ab,
+        p,
+        pd,
         q_end,
     }
 }
 
-/// RMS of the A-B deflection's vibration over `t0 <= t <= t1`: the signal minus its
-/// centred moving average over one period of the lowest mode (which removes the
-/// quasi-static part that follows the suspension loads and that damping cannot change).
-fn vibration_rms(r: &Run, t0: f64, t1: f64, period: f64) -> f64 {
-    let dt = r.t[1] - r.t[0];
-    let half = (0.5 * period / dt).round() as usize;
-    let mut sum = 0.0;
-    let mut n = 0;
-    for i in half..r.t.len().saturating_sub(half) {
-        if r.t[i] < t0 || r.t[i] > t1 {
-            continue;
-        }
-        let avg = r.ab[i - half..=i + half].iter().sum::<f64>() / (2 * half + 1) as f64;
-        sum += (r.ab[i] - avg).powi(2);
-        n += 1;
-    }
-    (sum / n.max(1) as f64).sqrt()
+/// RMS over `t0 <= t <= t1` of the vibration of a sampled signal `x(t)`: the signal minus
+/// its centred moving average over one `period` (which removes the quasi-static part
+/// that follows the suspension loads and that material damping cannot change).
+fn vibration_rms(t: &[f64], x: &[f64], t0: f64, t1: f64, period: f64) -> f64 {
+    let d = detrend(t, x, period);
+    let w: Vec<f64> = (0..t.len())
+        .filter(|&i| t[i] >= t0 && t[i] <= t1 && d[i].is_finite())
+        .map(|i| d[i])
+        .collect();
+    assert!(w.len() > 10, "window {t0}-{t1} s holds {} samples", w.len());
+    (w.iter().map(|v| v * v).sum::<f64>() / w.len() as f64).sqrt()
+}
+
+/// `x` minus its centred moving average over one `period` (NaN where the average lacks data).
+fn detrend(t: &[f64], x: &[f64], period: f64) -> Vec<f64> {
+    let half = (0.5 * period / (t[1] - t[0])).round() as usize;
+    (0..x.len())
+        .map(|i| {
+            if i < half || i + half >= x.len() {
+                f64::NAN
+            } else {
+                x[i] - x[i - half..=i + half].iter().sum::<f64>() / (2 * half + 1) as f64
+            }
+        })
+        .collect()
+}
+
+/// Decay rate of mode `a`'s vibration over `[t0, t1]`: the least-squares slope of
+/// ln E(t), `E = 1/2 (v^2 + w^2 x^2)` with `x`, `v` the detrended `p_a`, `pdot_a` (for a
+/// free damped mode E decays as exp(-2 sigma t) with no ripple at leading order, so
+/// the slope is -2 sigma and is robust where a few-cycle RMS is not).
+fn modal_decay_rate(r: &Run, a: usize, w: f64, t0: f64, t1: f64) -> f64 {
+    let period = 2.0 * std::f64::consts::PI / w;
+    let x = detrend(&r.t, &r.p.iter().map(|p| p[a]).collect::<Vec<_>>(), period);
+    let v = detrend(&r.t, &r.pd.iter().map(|p| p[a]).collect::<Vec<_>>(), period);
+    let pts: Vec<(f64, f64)> = (0..r.t.len())
+        .filter(|&i| r.t[i] >= t0 && r.t[i] <= t1 && x[i].is_finite())
+        .map(|i| (r.t[i], (0.5 * (v[i] * v[i] + w * w * x[i] * x[i])).ln()))
+        .collect();
+    assert!(pts.len() > 20, "window {t0}-{t1} s: {} samples", pts.len());
+    let n = pts.len() as f64;
+    let (mt, my) = (
+        pts.iter().map(|p| p.0).sum::<f64>() / n,
+        pts.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mt) * (p.1 - my)).sum();
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mt).powi(2)).sum();
+    -0.5 * sxy / sxx
 }
 
 /// Peak-to-peak A-B deflection over `t0 <= t <= t1`.
@@ -82,25 +122,87 @@ fn paper_case_bump_time_damping_tolerance_and_integrators() {
     // Before the bump both runs sit at the same static deflection (the damping does not
     // change the equilibrium): amplitude ~ the integration error.
     assert!(amplitude(&damped, 1.0, 2.9) < 1e-6);
-    // After the bump: the damped amplitude is clearly below the undamped one (the last
-    // half second, once the wheel has left the bump, isolates the free chassis vibration).
-    let period = 1.0 / modes.frequencies_hz[0];
-    let (pd, pu) = (amplitude(&damped, 3.5, 4.0), amplitude(&undamped, 3.5, 4.0));
-    let (ad, au) = (
-        vibration_rms(&damped, 3.5, 3.85, period),
-        vibration_rms(&undamped, 3.5, 3.85, period),
+    // After the bump (the right-front wheel leaves it at 3.0 + 1 m / 2.235 m/s = 3.45 s).
+    //
+    // What the physics supports (the closed-form ring-down of a free chassis in
+    // tests/modal_damping.rs proves that C_ff = diag(2 zeta w) enters correctly; here
+    // the vehicle adds its own couplings). The A-B deflection is dominated by mode 0
+    // (4.57 Hz), and that mode's vibration is already strongly damped in the *undamped*
+    // run: the chassis nodes that carry the suspension mounts move in the mode, so the
+    // suspension dampers (2300 / 3600 N s/m) dissipate it. Nor is the response after the
+    // bump a free decay: the wheels, body bounce and pitch keep feeding the modes (the
+    // vibration energy of modes 2-3 still grows in 3.45-3.7 s), so the textbook
+    // exp(-2 pi zeta 2) = 0.53 over two cycles does not apply to the A-B signal.
+    // Checked here: (1) the suspension's share of mode 0's decay; (2) material damping
+    // lowers the vibration of every mode, more for higher modes (its rate zeta w_a grows
+    // with the frequency); (3) the A-B vibration drops by the modest amount this implies;
+    // (4) without the suspension dampers the same 5 % lowers the A-B vibration far more.
+    let period = |a: usize| 1.0 / modes.frequencies_hz[a];
+    let w0 = 2.0 * std::f64::consts::PI * modes.frequencies_hz[0];
+    let (su, sd) = (
+        modal_decay_rate(&undamped, 0, w0, 3.45, 3.89),
+        modal_decay_rate(&damped, 0, w0, 3.45, 3.89),
     );
     eprintln!(
-        "A-B after the bump (3.5-4 s): peak-to-peak damped {pd:.3e} m, undamped {pu:.3e} m; vibration RMS damped {ad:.3e} m, undamped {au:.3e} m"
+        "mode 0 vibration decay rate 3.45-3.89 s: undamped run {su:.3} 1/s, damped {sd:.3} 1/s; zeta w_0 = {:.3} 1/s",
+        0.05 * w0
+    );
+    // (1) Measured 7.2 1/s undamped (an effective ratio ~0.25, from the suspension) vs
+    // zeta w_0 = 1.44 1/s from the material; 3 zeta w_0 leaves a 1.7x margin. The
+    // damped run decays faster (measured 9.0 1/s).
+    assert!(su > 3.0 * 0.05 * w0, "undamped mode 0 decay rate {su}");
+    assert!(sd > su, "damped {sd} vs undamped {su}");
+    // (2) Per-mode vibration RMS, damped / undamped, over 3.5-3.89 s (the end keeps the
+    // moving average of mode 0 inside the run). Measured 0.84, 0.72, 0.66, 0.38.
+    let mut prev = 1.0;
+    for a in 0..4 {
+        let x = |r: &Run| r.p.iter().map(|p| p[a]).collect::<Vec<_>>();
+        let ratio = vibration_rms(&damped.t, &x(&damped), 3.5, 3.89, period(a))
+            / vibration_rms(&undamped.t, &x(&undamped), 3.5, 3.89, period(a));
+        eprintln!(
+            "mode {a} ({:.2} Hz): vibration RMS damped/undamped {ratio:.3}",
+            modes.frequencies_hz[a]
+        );
+        // < 0.9: clearly below (the integration error is ~1e-5 of the signal); each
+        // lower than the previous mode's: the material rate grows with w_a, and the
+        // measured gaps (>= 0.07) are well above the windowed RMS's run-to-run scatter.
+        assert!(
+            ratio < 0.9 && ratio < prev,
+            "mode {a}: ratio {ratio} (previous {prev})"
+        );
+        prev = ratio;
+    }
+    let (pd, pu) = (amplitude(&damped, 3.5, 4.0), amplitude(&undamped, 3.5, 4.0));
+    let (ad, au) = (
+        vibration_rms(&damped.t, &damped.ab, 3.5, 3.85, period(0)),
+        vibration_rms(&undamped.t, &undamped.ab, 3.5, 3.85, period(0)),
+    );
+    eprintln!(
+        "A-B after the bump (3.5-4 s): peak-to-peak damped {pd:.3e} m, undamped {pu:.3e} m; vibration RMS damped {ad:.3e} m, undamped {au:.3e} m (ratio {:.3})",
+        ad / au
     );
     assert!(pu > 1e-4, "the bump excites the chassis: {pu}");
     assert!(pd < pu, "damped {pd} vs undamped {pu}");
-    // Measured: the vibration RMS drops by ~12 % (6.6e-4 vs 7.5e-4 m). Much of the A-B
-    // motion after the bump is forced by the suspension (wheel hop near the chassis
-    // frequencies, body pitch and roll) rather than free decay, which 5 % modal damping
-    // reduces only near resonance; the bound asserts a reduction of at least 5 %, well
-    // outside the integration error (< 1e-6 m, see the integrator comparison below).
+    // (3) Measured ratio 0.88: mode 0 dominates A-B and the material adds ~a fifth to
+    // its decay rate (1.44 of ~8.6 1/s), so over the ~0.1-0.3 s since the excitation
+    // exp(-zeta w_0 tau) = 0.87-0.65. The bound 0.95 is ~100x outside the integration
+    // error (< 1e-6 m, see the integrator comparison below).
     assert!(ad < 0.95 * au, "damped {ad} vs undamped {au}");
+    // (4) Without the suspension dampers the material damping is the chassis' only
+    // dissipation, and the same 5 % lowers the A-B vibration far more (measured ratio
+    // 0.61, against 0.88 with them); 0.75 separates the two cases with margin.
+    let no_dampers = |damped: bool| {
+        let mut d = common::paper(damped);
+        for w in &mut d.wheels {
+            w.spring.damping = 0.0;
+        }
+        paper_run(&d, &modes)
+    };
+    let (d0, u0) = (no_dampers(true), no_dampers(false));
+    let r0 = vibration_rms(&d0.t, &d0.ab, 3.5, 3.85, period(0))
+        / vibration_rms(&u0.t, &u0.ab, 3.5, 3.85, period(0));
+    eprintln!("without suspension dampers: A-B vibration RMS ratio damped/undamped {r0:.3}");
+    assert!(r0 < 0.75, "{r0}");
 
     // Tolerance convergence: rtol 1e-6 vs 1e-8 at t = 4 s.
     let mut loose = common::paper(true);
