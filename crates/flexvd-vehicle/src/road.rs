@@ -111,38 +111,57 @@ pub enum FeatureDescription {
 }
 
 impl FeatureDescription {
-    pub fn validate(&self) -> Result<(), String> {
+    /// Checks the parameters; on error the offending field (relative to the feature) and
+    /// what is wrong with its value.
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+        let finite = |name: &'static str, v: f64| {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err((name, format!("{v}: expected a finite number")))
+            }
+        };
+        let lateral = |z_min: f64, z_max: f64| {
+            if z_min < z_max {
+                Ok(())
+            } else {
+                Err(("z_max", format!("{z_max}: expected above z_min = {z_min}")))
+            }
+        };
         match self {
             FeatureDescription::HalfSineBump(b) => {
+                finite("start", b.start)?;
+                finite("height", b.height)?;
                 if !(b.length > 0.0 && b.length.is_finite()) {
-                    return Err(format!("length = {}: expected > 0", b.length));
-                }
-                if b.direction.abs() != 1.0 {
-                    return Err(format!("direction = {}: expected 1 or -1", b.direction));
-                }
-                if !(b.z_min < b.z_max) {
-                    return Err(format!(
-                        "z_min = {} must be below z_max = {}",
-                        b.z_min, b.z_max
+                    return Err((
+                        "length",
+                        format!("{}: expected a finite length > 0", b.length),
                     ));
                 }
-                if !(b.height.is_finite() && b.start.is_finite()) {
-                    return Err("height and start must be finite".into());
+                if b.direction.abs() != 1.0 {
+                    return Err(("direction", format!("{}: expected 1 or -1", b.direction)));
                 }
-                Ok(())
+                lateral(b.z_min, b.z_max)
             }
             FeatureDescription::Table(t) => {
                 if t.x.len() != t.h.len() || t.x.len() < 2 {
-                    return Err(format!(
-                        "x has {} and h has {} values: expected equal lengths >= 2",
-                        t.x.len(),
-                        t.h.len()
+                    return Err((
+                        "h",
+                        format!(
+                            "x has {} and h has {} values: expected equal lengths >= 2",
+                            t.x.len(),
+                            t.h.len()
+                        ),
                     ));
                 }
-                if t.x.windows(2).any(|w| !(w[1] > w[0])) {
-                    return Err("x must be strictly increasing".into());
+                for (&x, &h) in t.x.iter().zip(&t.h) {
+                    finite("x", x)?;
+                    finite("h", h)?;
                 }
-                Ok(())
+                if t.x.windows(2).any(|w| !(w[1] > w[0])) {
+                    return Err(("x", "expected strictly increasing values".into()));
+                }
+                lateral(t.z_min, t.z_max)
             }
         }
     }

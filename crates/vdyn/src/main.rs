@@ -110,9 +110,15 @@ fn real_main() -> Result<i32> {
         desc.run.t_end = t;
     }
     if let Some(r) = cli.rtol {
+        if !(r > 0.0 && r < 1.0) {
+            bail!("--rtol {r}: expected a relative tolerance in (0, 1)");
+        }
         desc.integrator.rtol = r;
     }
     if let Some(a) = cli.atol {
+        if !(a > 0.0 && a.is_finite()) {
+            bail!("--atol {a}: expected a positive absolute tolerance");
+        }
         desc.integrator.atol = a;
     }
     if let Some(m) = &cli.method {
@@ -145,9 +151,9 @@ fn real_main() -> Result<i32> {
         desc.chassis.modes,
     )?;
     let veh = vehicle::build(&desc, &modes, ChassisModel::Flexible { modes: None })
-        .map_err(|e| anyhow::anyhow!("{file_name}: {e}"))?;
+        .map_err(|e| e.locate(&file_name, &text))?;
     let model_copy = vehicle::build(&desc, &modes, ChassisModel::Flexible { modes: None })
-        .map_err(|e| anyhow::anyhow!("{file_name}: {e}"))?
+        .map_err(|e| e.locate(&file_name, &text))?
         .model;
     let mut solver = Solver::new(model_copy);
 

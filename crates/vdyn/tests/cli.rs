@@ -113,3 +113,94 @@ fn a_killed_run_leaves_a_readable_log() {
     assert!(t.windows(2).all(|w| w[1] > w[0]));
     assert!(log.metadata.contains_key("modes"));
 }
+
+/// vdyn on a bad input: exit code 1, the message on stderr, no panic.
+fn rejects(dir: &Path, args: &[&str], words: &[&str]) {
+    let out = vdyn(dir, args);
+    assert_eq!(out.status.code(), Some(1), "exit code");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(err.starts_with("vdyn: error: "), "{err}");
+    for w in words {
+        assert!(err.contains(w), "'{err}' should mention '{w}'");
+    }
+}
+
+#[test]
+fn bad_vehicle_files_and_modes_files_fail_with_located_messages() {
+    let dir = tempfile::tempdir().unwrap();
+    write_modes(dir.path());
+    let good = flexvd_vehicle::vehicle::DUNE_BUGGY;
+    let write = |name: &str, text: String| {
+        std::fs::write(dir.path().join(name), text).unwrap();
+    };
+    let line =
+        |text: &str, needle: &str| text.lines().position(|l| l.contains(needle)).unwrap() + 1;
+    // Negative mass: the file, line and field.
+    let t = good.replacen("mass = 35.0", "mass = -35.0", 1);
+    let l = line(&t, "-35.0");
+    write("neg.toml", t);
+    rejects(
+        dir.path(),
+        &["-q", "--vehicle", "neg.toml"],
+        &[&format!("neg.toml:{l}:"), "wheels[0].mass", "-35", "> 0"],
+    );
+    // Missing field.
+    write(
+        "missing.toml",
+        good.replace("velocity = [-2.235, 0.0, 0.0]\n", ""),
+    );
+    rejects(
+        dir.path(),
+        &["-q", "--vehicle", "missing.toml"],
+        &["missing.toml:", "missing field `velocity`"],
+    );
+    // NaN.
+    let t = good.replacen("mass = 25.0", "mass = nan", 1);
+    let l = line(&t, "mass = nan");
+    write("nan.toml", t);
+    rejects(
+        dir.path(),
+        &["-q", "--vehicle", "nan.toml"],
+        &[&format!("nan.toml:{l}:"), "wheels[2].mass", "NaN"],
+    );
+    // Unknown node set: found only against the modes file, still located in the vehicle file.
+    let t = good.replace(
+        "pivot = \"pivot_rear_left\"",
+        "pivot = \"pivot_rear_middle\"",
+    );
+    let l = line(&t, "pivot_rear_middle");
+    write("node.toml", t);
+    rejects(
+        dir.path(),
+        &["-q", "--vehicle", "node.toml"],
+        &[
+            &format!("node.toml:{l}:"),
+            "wheels[2].pivot",
+            "'pivot_rear_middle' not found",
+        ],
+    );
+    // Bad options.
+    rejects(dir.path(), &["-q", "--rtol", "2"], &["--rtol 2", "(0, 1)"]);
+    // A foreign modes file (another chassis input) and a corrupt one.
+    let mut foreign = flexvd_fem::prepare(&flexvd_fem::Chassis::dune_buggy(), &Default::default())
+        .unwrap()
+        .file;
+    foreign.input_hash = "0".repeat(64);
+    foreign.write(&dir.path().join("foreign.modes")).unwrap();
+    rejects(
+        dir.path(),
+        &["-q", "--modes-file", "foreign.modes"],
+        &[
+            "foreign.modes",
+            "does not fit",
+            "cargo run --release -p fe-prep -- --out foreign.modes",
+        ],
+    );
+    std::fs::write(dir.path().join("junk.modes"), "not modes").unwrap();
+    rejects(
+        dir.path(),
+        &["-q", "--modes-file", "junk.modes"],
+        &["junk.modes", "not a flexvd modes file"],
+    );
+}

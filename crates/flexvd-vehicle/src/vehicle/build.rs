@@ -12,6 +12,7 @@ use crate::road::Road;
 use crate::tire::Tire;
 use flexvd_files::ModesFile;
 use flexvd_mbd::body::rigid::RigidBody;
+use flexvd_mbd::description::ModelError;
 use flexvd_mbd::equilibrium::{Dof, HeldDof};
 use flexvd_mbd::force::characteristic::PiecewiseLinear;
 use flexvd_mbd::force::gravity::Gravity;
@@ -22,6 +23,29 @@ use flexvd_mbd::settings::Settings;
 use flexvd_mbd::{Model, ModelBuilder};
 use nalgebra::{Matrix3, Vector3, Vector4};
 use std::sync::Arc;
+
+/// A description that does not fit its modes file (an unknown node set, too many modes, a
+/// degenerate spring): the description field and what is wrong. [`BuildError::locate`]
+/// adds the file, line and column.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field}: {message}")]
+pub struct BuildError {
+    pub field: String,
+    pub message: String,
+}
+
+impl BuildError {
+    fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
+        Self {
+            field: field.into(),
+            message: message.into(),
+        }
+    }
+    /// The located error for the description `text` read from `file`.
+    pub fn locate(self, file: &str, text: &str) -> ModelError {
+        ModelError::at_path(file, text, &self.field, self.message)
+    }
+}
 
 /// How the chassis is modelled.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -98,20 +122,20 @@ pub fn build(
     desc: &VehicleDescription,
     modes: &ModesFile,
     chassis_model: ChassisModel,
-) -> Result<Vehicle, String> {
+) -> Result<Vehicle, BuildError> {
     let mesh = &modes.mesh;
-    let node_of = |set: &str, field: &str| -> Result<usize, String> {
+    let node_of = |set: &str, field: &str| -> Result<usize, BuildError> {
         mesh.node_set(set)
             .and_then(|s| s.nodes.first().copied())
             .ok_or_else(|| {
-                format!(
-                    "{field}: node set '{set}' not found in the modes file's mesh (it has: {})",
+                BuildError::new(field, format!(
+                    "node set '{set}' not found (or empty) in the modes file's mesh (it has: {})",
                     mesh.node_sets
                         .iter()
                         .map(|s| s.name.as_str())
                         .collect::<Vec<_>>()
                         .join(", ")
-                )
+                ))
             })
     };
     let origin = Vector3::from(modes.body_origin);
@@ -138,7 +162,7 @@ pub fn build(
         ChassisModel::Flexible { modes: nm } => {
             let nm = nm.unwrap_or(desc.chassis.modes);
             let body = FlexibleBody::from_modes_file(modes, Some(nm), desc.chassis.damping)
-                .map_err(|e| format!("chassis.modes: {e}"))?;
+                .map_err(|e| BuildError::new("chassis.modes", e))?;
             let mut q = vec![0.0; 7 + nm];
             let mut qd = vec![0.0; 7 + nm];
             q[..3].copy_from_slice(origin.as_slice());
@@ -233,9 +257,12 @@ pub fn build(
         let bottom = Vector3::from(w.spring.arm_point);
         let design_length = (top - bottom).norm();
         if design_length < 1e-6 {
-            return Err(format!(
-                "{}: the arm point coincides with the chassis mount",
-                field("spring.arm_point")
+            return Err(BuildError::new(
+                field("spring.arm_point"),
+                format!(
+                    "{bottom:?} coincides with the chassis mount (node '{}')",
+                    w.spring.chassis_node
+                ),
             ));
         }
         let spring_chassis_marker = b.add_marker(chassis_marker(

@@ -7,7 +7,7 @@
 pub mod build;
 pub mod statics;
 
-pub use build::{ChassisModel, Vehicle, build};
+pub use build::{BuildError, ChassisModel, Vehicle, build};
 
 use crate::flexible::MaterialDamping;
 use crate::road::FeatureDescription;
@@ -184,7 +184,47 @@ fn non_negative(path: String, v: f64) -> Result<(), (String, String)> {
     }
 }
 
+fn finite3(path: &str, v: &[f64; 3]) -> Result<(), (String, String)> {
+    match v.iter().position(|x| !x.is_finite()) {
+        Some(k) => Err((
+            format!("{path}[{k}]"),
+            format!("{}: expected a finite number", v[k]),
+        )),
+        None => Ok(()),
+    }
+}
+
 fn validate(d: &VehicleDescription) -> Result<(), (String, String)> {
+    finite3("gravity", &d.gravity)?;
+    finite3("velocity", &d.velocity)?;
+    let s = &d.integrator;
+    if !(s.rtol > 0.0 && s.rtol < 1.0) {
+        return Err((
+            "integrator.rtol".into(),
+            format!("{}: expected a value in (0, 1)", s.rtol),
+        ));
+    }
+    positive("integrator.atol".into(), s.atol)?;
+    if !(1..=12).contains(&s.max_order) {
+        return Err((
+            "integrator.max_order".into(),
+            format!("{}: expected 1..=12", s.max_order),
+        ));
+    }
+    if !(s.h_max > 0.0) {
+        return Err((
+            "integrator.h_max".into(),
+            format!("{}: expected a step > 0 s", s.h_max),
+        ));
+    }
+    positive("output.sample_rate".into(), d.output.sample_rate)?;
+    positive("run.t_end".into(), d.run.t_end)?;
+    if !d.road.ground_height.is_finite() {
+        return Err((
+            "road.ground_height".into(),
+            format!("{}: expected a finite height", d.road.ground_height),
+        ));
+    }
     if d.wheels.is_empty() {
         return Err(("wheels".into(), "no wheels: expected at least one".into()));
     }
@@ -195,6 +235,9 @@ fn validate(d: &VehicleDescription) -> Result<(), (String, String)> {
     for (i, w) in d.wheels.iter().enumerate() {
         let p = |f: &str| format!("wheels[{i}].{f}");
         positive(p("mass"), w.mass)?;
+        finite3(&p("centre"), &w.centre)?;
+        finite3(&p("axis"), &w.axis)?;
+        finite3(&p("spring.arm_point"), &w.spring.arm_point)?;
         for k in 0..3 {
             positive(p(&format!("inertia[{k}]")), w.inertia[k])?;
         }
@@ -228,10 +271,7 @@ fn validate(d: &VehicleDescription) -> Result<(), (String, String)> {
     }
     for (i, f) in d.road.features.iter().enumerate() {
         f.validate()
-            .map_err(|m| (format!("road.features[{i}]"), m))?;
-    }
-    if d.chassis.modes == 0 {
-        // Allowed (a rigid-like chassis), nothing to check.
+            .map_err(|(field, m)| (format!("road.features[{i}].{field}"), m))?;
     }
     Ok(())
 }
