@@ -18,7 +18,7 @@ pub const DEFAULT_OUT: &str = "out/dune-buggy.modes";
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum Solver {
-    /// Dense up to 1500 DOF, sparse above.
+    /// Dense up to 500 DOF, sparse above.
     Auto,
     Dense,
     Sparse,
@@ -64,6 +64,10 @@ struct Cli {
     /// Also write the mesh, modes and matrices as CSV/JSON/Matrix Market into DIR.
     #[arg(long, value_name = "DIR")]
     export: Option<PathBuf>,
+    /// Linear-algebra threads: 0 = all cores (default), 1 = sequential. Results are the
+    /// same to round-off either way; on a loaded 2-core machine sequential can be faster.
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
     /// No human-readable summary.
     #[arg(long, short)]
     quiet: bool,
@@ -111,6 +115,9 @@ fn probe_cache(out: &Path, hash: &str, modes: usize, refine: usize) -> Cache {
 }
 
 fn run(cli: Cli) -> Result<()> {
+    if cli.threads == 1 {
+        flexvd_fem::set_sequential();
+    }
     let (chassis, source) = match &cli.chassis {
         Some(p) => (Chassis::from_file(p)?, p.display().to_string()),
         None => (

@@ -52,6 +52,7 @@ impl<'a> Summary<'a> {
             "mean_axis_rotation": f.diagnostics.mean_axis_rotation,
             "orthonormality_error": f.diagnostics.orthonormality_error,
             "eigen_residuals": f.diagnostics.eigen_residuals,
+            "eigen_backward_errors": f.diagnostics.eigen_backward_errors,
             "solver": format!("{:?}", f.diagnostics.solver).to_lowercase(),
             "timings_ms": f.diagnostics.timings_ms.iter().map(|(k, v)| (k.clone(), json!(v))).collect::<serde_json::Map<_, _>>(),
         })
@@ -103,7 +104,7 @@ impl<'a> Summary<'a> {
             "modes     ({} solver)",
             format!("{:?}", f.diagnostics.solver).to_lowercase()
         );
-        let _ = writeln!(s, "   #   f [Hz]   paper [Hz]   diff    residual");
+        let _ = writeln!(s, "   #   f [Hz]   paper [Hz]   diff    residual  backward");
         for (k, fr) in f.frequencies_hz.iter().enumerate() {
             let paper = PAPER_HZ
                 .get(k)
@@ -111,11 +112,16 @@ impl<'a> Summary<'a> {
                 .unwrap_or_else(|| "         -        ".into());
             let _ = writeln!(
                 s,
-                "  {:2}  {:7.3}   {paper}  {:.1e}",
+                "  {:2}  {:7.3}   {paper}  {:.1e}   {:.1e}",
                 k + 1,
                 fr,
                 f.diagnostics
                     .eigen_residuals
+                    .get(k)
+                    .copied()
+                    .unwrap_or(f64::NAN),
+                f.diagnostics
+                    .eigen_backward_errors
                     .get(k)
                     .copied()
                     .unwrap_or(f64::NAN)

@@ -55,9 +55,10 @@ pub enum Method {
     Sparse,
 }
 
-/// Above this many DOF the dense O(n^3) path loses to the sparse one (measured by the
-/// benchmarks: at ~1500 DOF both take a few tens of ms).
-pub const AUTO_DENSE_MAX_DOF: usize = 1500;
+/// Up to this many DOF `auto` takes the dense path: it is the exact reference and the
+/// default 306-DOF chassis stays on it (27 ms). Above, the dense O(n^3) cost grows fast
+/// (852 DOF: 0.29 s, 1398 DOF: 1.0 s) while the sparse path takes 30-50 ms there.
+pub const AUTO_DENSE_MAX_DOF: usize = 500;
 
 #[derive(Clone, Debug)]
 pub struct Eigen {
@@ -71,6 +72,10 @@ pub struct Eigen {
     /// Lanczos iterations and operator applications (0 for dense).
     pub iterations: usize,
     pub solves: usize,
+    /// Wall time of the sparse factorization of K - sigma M [ms] (0 for dense).
+    pub factor_ms: f64,
+    /// Wall time spent in operator applications (triangular solves) [ms].
+    pub solve_ms: f64,
 }
 
 /// Frequency in Hz of an eigenvalue; negative round-off eigenvalues map to negative Hz so
@@ -187,6 +192,8 @@ pub fn dense(
         sparse: false,
         iterations: 0,
         solves: 0,
+        factor_ms: 0.0,
+        solve_ms: 0.0,
     })
 }
 /// Upper bound on the shift-invert refinement steps of the dense path (each gains
@@ -253,24 +260,20 @@ pub fn refine(
     Ok((vals[..n_modes].to_vec(), x.subcols(0, n_modes).to_owned()))
 }
 
-/// y = A x for a CSC matrix (both triangles stored).
-pub fn spmm(a: &SparseColMat<usize, f64>, x: faer::MatRef<'_, f64>, mut y: faer::MatMut<'_, f64>) {
-    let cp = a.symbolic().col_ptr();
-    let ri = a.symbolic().row_idx();
-    let v = a.val();
-    y.fill(0.0);
-    for c in 0..x.ncols() {
-        for j in 0..a.ncols() {
-            let xj = x[(j, c)];
-            if xj == 0.0 {
-                continue;
-            }
-            for p in cp[j]..cp[j + 1] {
-                y[(ri[p], c)] += v[p] * xj;
-            }
-        }
-    }
+/// y = A x for a CSC matrix (both triangles stored), by faer's sparse-dense product.
+pub fn spmm(a: &SparseColMat<usize, f64>, x: faer::MatRef<'_, f64>, y: faer::MatMut<'_, f64>) {
+    faer::sparse::linalg::matmul::sparse_dense_matmul(
+        y,
+        faer::Accum::Replace,
+        a.as_ref(),
+        x,
+        1.0,
+        faer::get_global_parallelism(),
+    );
 }
+
+/// Iterations without progress after which the sparse search accepts its Ritz pairs.
+const STAGNATION: usize = 10;
 
 #[derive(Clone, Copy, Debug)]
 pub struct SparseOptions {
@@ -312,6 +315,19 @@ pub fn sparse(
     n_modes: usize,
     opts: SparseOptions,
 ) -> Result<Eigen, EigenError> {
+    sparse_with(k, m, &k.to_sparse(), &m.to_sparse(), rigid, n_modes, opts)
+}
+
+/// [`sparse`] with K and M already in compressed form (built once by the caller).
+pub fn sparse_with(
+    k: &Triplets,
+    m: &Triplets,
+    ks: &SparseColMat<usize, f64>,
+    ms: &SparseColMat<usize, f64>,
+    rigid: &Mat<f64>,
+    n_modes: usize,
+    opts: SparseOptions,
+) -> Result<Eigen, EigenError> {
     let n = k.n;
     if n_modes + 6 > n {
         return Err(EigenError::TooManyModes {
@@ -319,12 +335,10 @@ pub fn sparse(
             available: n.saturating_sub(6),
         });
     }
-    let ks = k.to_sparse();
-    let ms = m.to_sparse();
 
     // Rigid modes, M-orthonormalized (Cholesky of the 6x6 Gram matrix).
     let mut mz = Mat::zeros(n, 6);
-    spmm(&ms, rigid.as_ref(), mz.as_mut());
+    spmm(ms, rigid.as_ref(), mz.as_mut());
     let g = rigid.transpose() * &mz;
     let gl = g
         .llt(Side::Lower)
@@ -333,9 +347,9 @@ pub fn sparse(
     gl.L().solve_lower_triangular_in_place(&mut zt);
     let z = zt.transpose().to_owned();
     let mut mz = Mat::zeros(n, 6);
-    spmm(&ms, z.as_ref(), mz.as_mut());
+    spmm(ms, z.as_ref(), mz.as_mut());
     let mut kz = Mat::zeros(n, 6);
-    spmm(&ks, z.as_ref(), kz.as_mut());
+    spmm(ks, z.as_ref(), kz.as_mut());
     let kzz = z.transpose() * &kz;
     let rigid_lambdas = {
         let e = kzz
@@ -344,6 +358,7 @@ pub fn sparse(
         e.to_vec()
     };
 
+    let t_factor = std::time::Instant::now();
     // Factor K - sigma M, reusing the symbolic analysis across shifts (same pattern).
     let shifted = |sigma: f64| {
         let mut t = Triplets {
@@ -368,9 +383,13 @@ pub fn sparse(
             Llt::try_new_with_symbolic(symbolic.clone(), shifted(sigma).as_ref(), Side::Lower).ok();
     }
     let llt = llt.ok_or(EigenError::ShiftNotDefinite { sigma })?;
+    let factor_ms = t_factor.elapsed().as_secs_f64() * 1e3;
+    let mut solve_ms = 0.0;
 
     let b = opts.block.clamp(1, n - 6);
-    let max_basis = (3 * n_modes + 3 * b).max(40).min(n - 6);
+    // Room for ~15 blocks beyond the wanted pairs: restarts lose Krylov information, and
+    // clustered modes (the chassis has three within 4 % near 11 Hz) need a deep basis.
+    let max_basis = (4 * n_modes + 15 * b).min(n - 6);
     let mut basis = Basis {
         v: Mat::zeros(n, max_basis),
         mv: Mat::zeros(n, max_basis),
@@ -389,7 +408,6 @@ pub fn sparse(
     let mut block = Mat::from_fn(n, b, |_, _| rnd());
     let mut solves = 0usize;
     let mut iterations = 0usize;
-    let mut tmp = Mat::zeros(n, 1);
 
     let k_norm = {
         let mut rows = vec![0.0f64; n];
@@ -398,32 +416,53 @@ pub fn sparse(
         }
         rows.into_iter().fold(0.0, f64::max)
     };
+    let mut history: Vec<f64> = Vec::new();
     let (ritz_vals, ritz_vecs) = loop {
-        // Orthogonalize the new block against the rigid modes and the basis (twice, which is
-        // enough for full re-orthogonalization in floating point) and append it.
-        for col in 0..block.ncols() {
-            let mut w = block.col(col).to_owned();
-            let norm0 = m_norm(&ms, &w, &mut tmp);
-            for _ in 0..2 {
-                let cz = mz.transpose() * &w;
-                w -= &z * &cz;
-                if basis.len > 0 {
-                    let vb = basis.v.subcols(0, basis.len);
-                    let mvb = basis.mv.subcols(0, basis.len);
-                    let cv = mvb.transpose() * &w;
-                    w -= vb * &cv;
-                }
+        // Orthogonalize the new block against the rigid modes and the basis with block
+        // classical Gram-Schmidt, twice (enough for full re-orthogonalization in floating
+        // point), then M-orthonormalize it within itself through the eigen-decomposition of
+        // its small Gram matrix (SVQB), dropping directions already in the basis. Block
+        // products keep the work in gemm; column-by-column loops spent most of their time in
+        // thread synchronization.
+        let c = block.ncols();
+        let mut w = block;
+        let mut mw = Mat::zeros(n, c);
+        spmm(ms, w.as_ref(), mw.as_mut());
+        let norm0 = (0..c)
+            .map(|j| (0..n).map(|i| w[(i, j)] * mw[(i, j)]).sum::<f64>())
+            .fold(0.0, f64::max);
+        for _ in 0..2 {
+            let cz = mz.transpose() * &w;
+            w -= &z * &cz;
+            if basis.len > 0 {
+                let cv = basis.mv.subcols(0, basis.len).transpose() * &w;
+                w -= basis.v.subcols(0, basis.len) * &cv;
             }
-            let nrm = m_norm(&ms, &w, &mut tmp);
-            if !(nrm > 1e-10 * norm0) || basis.len == max_basis {
-                continue; // direction already in the basis (invariant subspace) or full
-            }
-            w /= nrm;
+        }
+        spmm(ms, w.as_ref(), mw.as_mut());
+        let g = w.transpose() * &mw;
+        let g = Mat::from_fn(c, c, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
+        let ge = g
+            .self_adjoint_eigen(Side::Lower)
+            .map_err(|_| EigenError::NoConvergence)?;
+        // Keep directions whose M-norm survived the projection above 1e-10 of the original.
+        let keep: Vec<usize> = (0..c).filter(|&i| ge.S()[i] > 1e-20 * norm0).collect();
+        let room = max_basis - basis.len;
+        let keep = &keep[keep.len().saturating_sub(room)..];
+        let appended = keep.len();
+        if !keep.is_empty() {
+            let u = ge.U();
+            let scale = Mat::from_fn(c, keep.len(), |r, k| {
+                u[(r, keep[k])] / ge.S()[keep[k]].sqrt()
+            });
+            let wn = &w * &scale;
             let j = basis.len;
-            basis.v.col_mut(j).copy_from(&w);
-            spmm(&ms, w.as_mat(), basis.mv.subcols_mut(j, 1));
-            spmm(&ks, w.as_mat(), basis.kv.subcols_mut(j, 1));
-            basis.len += 1;
+            let cnt = keep.len();
+            basis.v.subcols_mut(j, cnt).copy_from(&wn);
+            let mwn = &mw * &scale;
+            basis.mv.subcols_mut(j, cnt).copy_from(&mwn);
+            spmm(ks, wn.as_ref(), basis.kv.subcols_mut(j, cnt));
+            basis.len += cnt;
         }
         iterations += 1;
 
@@ -466,6 +505,17 @@ pub fn sparse(
         if take == n_modes && unconverged.is_empty() {
             break (th[..take].to_vec(), x);
         }
+        // Stagnation at the attainable accuracy (the floor estimate above is an estimate):
+        // no halving of the worst residual/tolerance ratio in STAGNATION iterations, with
+        // every relative residual below 1e-6, ends the search; residuals are reported.
+        history.push(worst);
+        if take == n_modes
+            && history.len() > STAGNATION
+            && worst > 0.5 * history[history.len() - 1 - STAGNATION]
+            && worst * opts.tol < 1e-6
+        {
+            break (th[..take].to_vec(), x);
+        }
         if std::env::var_os("FLEXVD_LANCZOS_DEBUG").is_some() {
             eprintln!(
                 "lanczos it {iterations}: basis {len}, unconverged {unconverged:?}, worst residual/tolerance {worst:.2e}"
@@ -478,22 +528,23 @@ pub fn sparse(
                 tol: opts.tol,
             });
         }
-        // Next directions: the operator applied to the lowest unconverged Ritz vectors, then
-        // to the next Ritz vectors past the wanted ones (computed before a restart rewrites
-        // the basis). With an exact shift-invert operator this spans the next block-Krylov
-        // block, and it stays meaningful after a restart.
-        let mut pick: Vec<usize> = unconverged.iter().copied().take(b).collect();
-        let mut extra = take;
-        while pick.len() < b && extra < len {
-            pick.push(extra);
-            extra += 1;
-        }
-        let cnt = pick.len();
-        let ysel = Mat::from_fn(len, cnt, |r, c| y[(r, pick[c])]);
-        let x_next = vb * &ysel;
-        // Restart when full: keep the best Ritz vectors (already M-orthonormal).
+        // Next directions: the operator applied to the newest block of basis vectors (block
+        // Lanczos). Applying it to Ritz vectors instead stalls: once they settle, the new
+        // directions repeat the previous ones and add nothing. The newest block is copied
+        // out before a restart rewrites the basis; its part outside the kept Ritz vectors
+        // carries the Krylov information on.
+        let x_next = if appended > 0 {
+            basis.v.subcols(len - appended, appended).to_owned()
+        } else {
+            // Invariant subspace without convergence (round-off): fresh random directions.
+            Mat::from_fn(n, b, |_, _| rnd())
+        };
+        let cnt = x_next.ncols();
+        // Thick restart when full: keep the best Ritz vectors (already M-orthonormal).
         if len + cnt > max_basis {
-            let keep = (n_modes + b).min(len);
+            // Keep half the basis: the wanted pairs plus enough neighbours that the next
+            // expansions still see the gap behind them.
+            let keep = (n_modes + b).max(max_basis / 2).min(len);
             let ys = y.subcols(0, keep);
             let nv = vb * ys;
             let nmv = basis.mv.subcols(0, len) * ys;
@@ -504,8 +555,10 @@ pub fn sparse(
             basis.len = keep;
         }
         let mut rhs = Mat::zeros(n, cnt);
-        spmm(&ms, x_next.as_ref(), rhs.as_mut());
+        spmm(ms, x_next.as_ref(), rhs.as_mut());
+        let ts = std::time::Instant::now();
         llt.solve_in_place(&mut rhs);
+        solve_ms += ts.elapsed().as_secs_f64() * 1e3;
         solves += cnt;
         block = rhs;
     };
@@ -518,14 +571,44 @@ pub fn sparse(
         sparse: true,
         iterations,
         solves,
+        factor_ms,
+        solve_ms,
     })
 }
 
-fn m_norm(ms: &SparseColMat<usize, f64>, w: &faer::Col<f64>, tmp: &mut Mat<f64>) -> f64 {
-    spmm(ms, w.as_mat(), tmp.as_mut());
-    let mut s = 0.0;
-    for i in 0..w.nrows() {
-        s += w[i] * tmp[(i, 0)];
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spmm_matches_a_dense_product() {
+        let t = Triplets {
+            n: 4,
+            entries: vec![
+                (0, 0, 2.0),
+                (1, 0, -1.0),
+                (0, 1, -1.0),
+                (1, 1, 3.0),
+                (3, 2, 0.5),
+                (2, 3, 0.5),
+                (2, 2, 1.0),
+                (3, 3, 4.0),
+                (0, 0, 1.0),
+            ],
+        };
+        let x = Mat::from_fn(4, 3, |i, j| (i * 3 + j) as f64 - 4.0);
+        let mut y = Mat::zeros(4, 3);
+        spmm(&t.to_sparse(), x.as_ref(), y.as_mut());
+        let want = t.to_dense() * &x;
+        for i in 0..4 {
+            for j in 0..3 {
+                assert!(
+                    (y[(i, j)] - want[(i, j)]).abs() < 1e-14,
+                    "{i},{j}: {} vs {}",
+                    y[(i, j)],
+                    want[(i, j)]
+                );
+            }
+        }
     }
-    s.max(0.0).sqrt()
 }

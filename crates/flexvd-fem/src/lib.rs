@@ -15,3 +15,8 @@ pub mod prep;
 pub use chassis::{Chassis, ChassisError};
 pub use eigen::{EigenError, Method};
 pub use prep::{PrepSettings, Prepared, prepare};
+
+/// Runs faer's kernels on the calling thread only (deterministic summation order).
+pub fn set_sequential() {
+    faer::set_global_parallelism(faer::Par::Seq);
+}

@@ -40,27 +40,47 @@ pub struct Prepared {
     pub file: ModesFile,
 }
 
-/// Relative residual `|K b - l M b| / |K b|` of each mode.
-pub fn eigen_residuals(k: &Triplets, m: &Triplets, e: &Eigen) -> Vec<f64> {
-    let ks = k.to_sparse();
-    let ms = m.to_sparse();
+/// Per mode: the relative residual `|K b - l M b| / |K b|` and the normwise backward error
+/// `|K b - l M b| / ((|K| + |l| |M|) |b|)` (infinity-norm bounds for |K|, |M|). On finely
+/// refined meshes forming `K b` for a smooth mode cancels terms of order |K| |b|, so the
+/// relative residual has an arithmetic floor far above eps while the backward error (the
+/// usual measure of an eigensolver) stays near eps.
+pub fn eigen_residuals(
+    k: &Triplets,
+    m: &Triplets,
+    ks: &faer::sparse::SparseColMat<usize, f64>,
+    ms: &faer::sparse::SparseColMat<usize, f64>,
+    e: &Eigen,
+) -> (Vec<f64>, Vec<f64>) {
     let n = k.n;
     let nm = e.lambdas.len();
+    let norm_inf = |t: &Triplets| {
+        let mut rows = vec![0.0f64; t.n];
+        for &(i, _, v) in &t.entries {
+            rows[i] += v.abs();
+        }
+        rows.into_iter().fold(0.0, f64::max)
+    };
+    let (kn, mn) = (norm_inf(k), norm_inf(m));
     let mut kx = faer::Mat::zeros(n, nm);
     let mut mx = faer::Mat::zeros(n, nm);
-    eigen::spmm(&ks, e.vectors.as_ref(), kx.as_mut());
-    eigen::spmm(&ms, e.vectors.as_ref(), mx.as_mut());
+    eigen::spmm(ks, e.vectors.as_ref(), kx.as_mut());
+    eigen::spmm(ms, e.vectors.as_ref(), mx.as_mut());
     (0..nm)
         .map(|a| {
-            let (mut num, mut den) = (0.0f64, 0.0f64);
+            let (mut num, mut den, mut xx) = (0.0f64, 0.0f64, 0.0f64);
             for i in 0..n {
                 let r = kx[(i, a)] - e.lambdas[a] * mx[(i, a)];
                 num += r * r;
                 den += kx[(i, a)] * kx[(i, a)];
+                xx += e.vectors[(i, a)] * e.vectors[(i, a)];
             }
-            (num / den).sqrt()
+            (
+                (num / den).sqrt(),
+                num.sqrt() / ((kn + e.lambdas[a].abs() * mn) * xx.sqrt()),
+            )
         })
-        .collect()
+        .unzip()
 }
 
 pub fn prepare(input: &Chassis, settings: &PrepSettings) -> Result<Prepared, EigenError> {
@@ -79,8 +99,9 @@ pub fn prepare(input: &Chassis, settings: &PrepSettings) -> Result<Prepared, Eig
         Method::Auto => mesh.dof() > AUTO_DENSE_MAX_DOF,
     };
     let rigid = rigid_modes(mesh, origin);
+    let (ks, ms) = (k.to_sparse(), m.to_sparse());
     let eig = if sparse {
-        eigen::sparse(&k, &m, &rigid, settings.modes, settings.sparse)?
+        eigen::sparse_with(&k, &m, &ks, &ms, &rigid, settings.modes, settings.sparse)?
     } else {
         eigen::dense(&k, &m, &rigid, settings.modes)?
     };
@@ -111,7 +132,7 @@ pub fn prepare(input: &Chassis, settings: &PrepSettings) -> Result<Prepared, Eig
             ortho = ortho.max((mff[(a, b)] - if a == b { 1.0 } else { 0.0 }).abs());
         }
     }
-    let residuals = eigen_residuals(&k, &m, &eig);
+    let (residuals, backward) = eigen_residuals(&k, &m, &ks, &ms, &eig);
     let total = t0.elapsed().as_secs_f64() * 1e3;
 
     let b = &eig.vectors;
@@ -147,9 +168,13 @@ pub fn prepare(input: &Chassis, settings: &PrepSettings) -> Result<Prepared, Eig
             mean_axis_rotation: mean_r,
             orthonormality_error: ortho,
             eigen_residuals: residuals,
+            eigen_backward_errors: backward,
             timings_ms: vec![
                 ("assembly".into(), t_asm),
                 ("eigen".into(), t_eig),
+                ("eigen:factorization".into(), eig.factor_ms),
+                ("eigen:solves".into(), eig.solve_ms),
+                ("eigen:iterations".into(), eig.iterations as f64),
                 ("invariants".into(), t_inv),
                 ("total".into(), total),
             ],

@@ -149,3 +149,47 @@ fn low_frequencies_converge_as_the_mesh_is_refined() {
         assert!(f[2][m] <= f[0][m] + 1e-9);
     }
 }
+
+#[test]
+fn sparse_path_matches_dense_for_4_and_50_modes_on_the_paper_chassis() {
+    // Regression: the chassis has three modes within 4 % near 11 Hz; an early version of
+    // the block Lanczos stalled on that cluster with 4 modes and on 20+ modes.
+    let ch = Chassis::dune_buggy();
+    for modes in [4, 50] {
+        let d = prepare(
+            &ch,
+            &PrepSettings {
+                modes,
+                method: Method::Dense,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let s = prepare(
+            &ch,
+            &PrepSettings {
+                modes,
+                method: Method::Sparse,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        for (a, b) in d.file.frequencies_hz.iter().zip(&s.file.frequencies_hz) {
+            // Both paths accept backward errors near 1e-14: eigenvalues agree to ~1e-10.
+            assert!(
+                (a / b - 1.0).abs() < 1e-8,
+                "{modes} modes: dense {a} sparse {b}"
+            );
+        }
+        for e in d
+            .file
+            .diagnostics
+            .eigen_backward_errors
+            .iter()
+            .chain(&s.file.diagnostics.eigen_backward_errors)
+        {
+            // Normwise backward error of an accurate solver: a few hundred eps at most.
+            assert!(*e < 1e-12, "{modes} modes: backward error {e:e}");
+        }
+    }
+}

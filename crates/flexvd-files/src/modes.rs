@@ -22,7 +22,7 @@ use std::path::{Path, PathBuf};
 
 pub const MAGIC: [u8; 8] = *b"FLXMODES";
 /// Bumped on any change of [`ModesFile`]'s fields; older versions are refused, not guessed.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 const HEADER_LEN: usize = 8 + 4 + 8 + 32;
 /// Upper bound on a payload we agree to decode (4 GiB): far above a 1e6-DOF model with 50 modes.
 pub const MAX_PAYLOAD: u64 = 4 << 30;
@@ -134,6 +134,8 @@ pub struct Diagnostics {
     pub orthonormality_error: f64,
     /// Relative residual |K b - w^2 M b| / |K b| per mode.
     pub eigen_residuals: Vec<f64>,
+    /// Normwise backward error |K b - w^2 M b| / ((|K| + w^2 |M|) |b|) per mode.
+    pub eigen_backward_errors: Vec<f64>,
     /// Wall times of the stages [ms]: assembly, eigen, invariants, total.
     pub timings_ms: Vec<(String, f64)>,
 }
