@@ -25,21 +25,37 @@ use nalgebra::{DMatrix, DVector};
 /// mass metric (1e-12 = rows parallel within 1e-6 rad).
 pub const SINGULAR_PIVOT: f64 = 1e-12;
 
-/// Stage 1: marker kinematics at `data.q`, `data.qdot`.
+/// Stage 1: marker kinematics at `data.q`, `data.qdot` (axes only where a joint needs them).
 pub fn kinematics(model: &Model, data: &mut Data) {
-    for (k, m) in model.markers.iter().enumerate() {
-        match m.body {
-            Some(b) => {
-                let r = model.bodies[b].range();
-                model.bodies[b].dynamics.marker_kinematics(
-                    m,
-                    &data.q.as_slice()[r.clone()],
-                    &data.qdot.as_slice()[r],
-                    &mut data.markers[k],
-                );
-            }
-            None => data.markers[k].set_ground(m),
+    for k in 0..model.markers.len() {
+        marker_kinematics(model, data, k, model.joint_marker[k]);
+    }
+}
+
+/// Stage 1 for the joints' markers only: all that the constraints need (projection).
+/// The other markers keep their previous state.
+pub fn joint_kinematics(model: &Model, data: &mut Data) {
+    for k in 0..model.markers.len() {
+        if model.joint_marker[k] {
+            marker_kinematics(model, data, k, true);
         }
+    }
+}
+
+fn marker_kinematics(model: &Model, data: &mut Data, k: usize, axes: bool) {
+    let m = &model.markers[k];
+    match m.body {
+        Some(b) => {
+            let r = model.bodies[b].range();
+            let (q, qd) = (&data.q.as_slice()[r.clone()], &data.qdot.as_slice()[r]);
+            let body = &model.bodies[b].dynamics;
+            if axes {
+                body.marker_kinematics(m, q, qd, &mut data.markers[k]);
+            } else {
+                body.marker_point_kinematics(m, q, qd, &mut data.markers[k]);
+            }
+        }
+        None => data.markers[k].set_ground(m),
     }
 }
 
@@ -222,8 +238,23 @@ pub fn forward(
                     Side::J => &y_j[j2],
                 };
                 let r2 = model.joints[j2].row;
-                let mut blk = schur.view_mut((r1, r2), (jac1.nrows(), y2.ncols()));
-                blk.gemm(1.0, jac1, y2, 1.0);
+                // The Cholesky reads the lower triangle only: skip blocks above it. By
+                // hand: nalgebra's generic gemm is slow for these 5 x 11 blocks.
+                if r2 > r1 {
+                    continue;
+                }
+                let (nr, nk) = (jac1.nrows(), jac1.ncols());
+                let ja = jac1.as_slice();
+                for b in 0..y2.ncols() {
+                    let yb = &y2.as_slice()[b * nk..(b + 1) * nk];
+                    for a in 0..nr {
+                        let mut acc = 0.0;
+                        for (c, yc) in yb.iter().enumerate() {
+                            acc += ja[c * nr + a] * yc;
+                        }
+                        schur[(r1 + a, r2 + b)] += acc;
+                    }
+                }
             }
         }
     }

@@ -34,22 +34,31 @@ pub fn cholesky_in_place(a: &mut DMatrix<f64>, rel_tol: f64) -> Result<(), usize
     Ok(())
 }
 
-/// Solve `L L^T x = b` in place with the factor from [`cholesky_in_place`].
+/// Solve `L L^T x = b` in place with the factor from [`cholesky_in_place`]. Both sweeps
+/// walk columns of `L` (contiguous in nalgebra's column-major storage): this solve runs
+/// dozens of times per right-hand side (one per constraint row and body).
 pub fn cholesky_solve_in_place(l: &DMatrix<f64>, b: &mut [f64]) {
     let n = l.nrows();
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[(i, k)] * b[k];
+    let a = l.as_slice();
+    let b = &mut b[..n];
+    // L y = b: column-oriented forward substitution.
+    for k in 0..n {
+        let col = &a[k * n..(k + 1) * n];
+        let yk = b[k] / col[k];
+        b[k] = yk;
+        for (bi, lik) in b[k + 1..].iter_mut().zip(&col[k + 1..]) {
+            *bi -= lik * yk;
         }
-        b[i] = s / l[(i, i)];
     }
+    // L^T x = y: row i of L^T is column i of L.
     for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in (i + 1)..n {
-            s -= l[(k, i)] * b[k];
-        }
-        b[i] = s / l[(i, i)];
+        let col = &a[i * n..(i + 1) * n];
+        let s: f64 = col[i + 1..]
+            .iter()
+            .zip(&b[i + 1..])
+            .map(|(l, x)| l * x)
+            .sum();
+        b[i] = (b[i] - s) / col[i];
     }
 }
 

@@ -34,6 +34,8 @@ pub struct Model {
     pub qdot0: DVector<f64>,
     /// For each body, the joints attached to it and on which side.
     pub attachments: Vec<Vec<(usize, Side)>>,
+    /// Per marker: used by a joint (needs its axes); the others carry forces at points.
+    pub joint_marker: Vec<bool>,
     pub settings: Settings,
 }
 
@@ -194,7 +196,13 @@ impl ModelBuilder {
                 attachments[b].push((k, Side::J));
             }
         }
+        let mut joint_marker = vec![false; self.markers.len()];
+        for j in &self.joints {
+            joint_marker[j.marker_i] = true;
+            joint_marker[j.marker_j] = true;
+        }
         Model {
+            joint_marker,
             name: self.name,
             bodies: self.bodies,
             markers: self.markers,

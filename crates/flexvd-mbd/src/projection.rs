@@ -9,7 +9,7 @@
 
 use crate::body::EULER_OFFSET;
 use crate::data::Data;
-use crate::dynamics::{constraints, kinematics};
+use crate::dynamics::{constraints, joint_kinematics};
 use crate::linalg::cholesky_solve_in_place;
 use crate::model::Model;
 
@@ -55,14 +55,15 @@ fn apply_correction(model: &Model, data: &mut Data, x: &mut [f64]) {
 
 /// Project `data.q`, `data.qdot` onto the constraints. Needs a valid factorization from
 /// [`crate::dynamics::forward`] (else only normalizes). Returns the final max |Phi|.
-/// Leaves `data.markers`/`data.joints` at the projected state.
+/// Leaves the joints' markers and `data.joints` at the projected state (the markers of
+/// force elements are not needed here and are left stale: callers evaluate `forward` next).
 pub fn project(model: &Model, data: &mut Data, tolerance: f64, max_iterations: usize) -> f64 {
     let mut q = std::mem::take(&mut data.q);
     normalize_positions(model, q.as_mut_slice());
     data.q = q;
     let mut residual = 0.0;
     for it in 0..=max_iterations {
-        kinematics(model, data);
+        joint_kinematics(model, data);
         constraints(model, data);
         residual = 0.0;
         for (jk, jt) in model.joints.iter().enumerate() {
@@ -85,9 +86,12 @@ pub fn project(model: &Model, data: &mut Data, tolerance: f64, max_iterations: u
     let mut qd = std::mem::take(&mut data.qdot);
     normalize_velocities(model, data.q.as_slice(), qd.as_mut_slice());
     data.qdot = qd;
+    // Whether data.markers/joints lag behind the state (skips a redundant evaluation when
+    // the velocities already satisfy the constraints).
+    let mut stale = true;
     if data.factor_valid && model.n_c > 0 {
         for _ in 0..2 {
-            kinematics(model, data);
+            joint_kinematics(model, data);
             constraints(model, data);
             let mut vmax: f64 = 0.0;
             for (jk, jt) in model.joints.iter().enumerate() {
@@ -97,6 +101,7 @@ pub fn project(model: &Model, data: &mut Data, tolerance: f64, max_iterations: u
                     data.rhs_c[jt.row + e] = v;
                 }
             }
+            stale = false;
             if vmax <= tolerance {
                 break;
             }
@@ -104,9 +109,12 @@ pub fn project(model: &Model, data: &mut Data, tolerance: f64, max_iterations: u
             apply_correction(model, data, qd.as_mut_slice());
             normalize_velocities(model, data.q.as_slice(), qd.as_mut_slice());
             data.qdot = qd;
+            stale = true;
         }
     }
-    kinematics(model, data);
-    constraints(model, data);
+    if stale {
+        joint_kinematics(model, data);
+        constraints(model, data);
+    }
     residual
 }

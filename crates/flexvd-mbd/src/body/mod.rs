@@ -43,6 +43,18 @@ pub trait BodyDynamics: std::fmt::Debug + Send + Sync {
     /// Marker kinematics: position, velocity, Jacobian rows w.r.t. `q_b`, convective
     /// terms, for the marker's point and its three axes.
     fn marker_kinematics(&self, marker: &Marker, q: &[f64], qdot: &[f64], out: &mut MarkerState);
+    /// The point part of [`BodyDynamics::marker_kinematics`] only (position, velocity,
+    /// `jac_pos`, `conv_pos`; the axes are left as they were): for markers that no joint
+    /// uses, since force elements attach to points. Default: the full kinematics.
+    fn marker_point_kinematics(
+        &self,
+        marker: &Marker,
+        q: &[f64],
+        qdot: &[f64],
+        out: &mut MarkerState,
+    ) {
+        self.marker_kinematics(marker, q, qdot, out)
+    }
 }
 
 /// A body of the compiled model.

@@ -77,6 +77,27 @@ impl BodyDynamics for RigidBody {
         (p, r.cross(&p) + a * (self.inertia * w))
     }
     fn marker_kinematics(&self, marker: &Marker, q: &[f64], qdot: &[f64], out: &mut MarkerState) {
+        self.marker_point_kinematics(marker, q, qdot, out);
+        let th = th_of(q);
+        let thd = th_of(qdot);
+        let a = rotation_matrix(&th);
+        for k in 0..3 {
+            let v = marker.axes.column(k).into_owned();
+            let bv = rotated_vector_partial(&th, &v);
+            out.axes[k] = a * v;
+            out.axes_dot[k] = bv * thd;
+            out.jac_axes[k].fill(0.0);
+            out.jac_axes[k].fixed_view_mut::<3, 4>(0, 3).copy_from(&bv);
+            out.conv_axes[k] = rotated_vector_partial(&thd, &v) * thd;
+        }
+    }
+    fn marker_point_kinematics(
+        &self,
+        marker: &Marker,
+        q: &[f64],
+        qdot: &[f64],
+        out: &mut MarkerState,
+    ) {
         let th = th_of(q);
         let thd = th_of(qdot);
         let a = rotation_matrix(&th);
@@ -91,14 +112,5 @@ impl BodyDynamics for RigidBody {
             .copy_from(&Matrix3::identity());
         out.jac_pos.fixed_view_mut::<3, 4>(0, 3).copy_from(&b);
         out.conv_pos = rotated_vector_partial(&thd, &u) * thd;
-        for k in 0..3 {
-            let v = marker.axes.column(k).into_owned();
-            let bv = rotated_vector_partial(&th, &v);
-            out.axes[k] = a * v;
-            out.axes_dot[k] = bv * thd;
-            out.jac_axes[k].fill(0.0);
-            out.jac_axes[k].fixed_view_mut::<3, 4>(0, 3).copy_from(&bv);
-            out.conv_axes[k] = rotated_vector_partial(&thd, &v) * thd;
-        }
     }
 }

@@ -15,7 +15,7 @@ use super::FlexibleBody;
 use super::rotation::{frob, rotation_convective, rotation_partials, rotation_rate};
 use flexvd_mbd::body::BodyDynamics;
 use flexvd_mbd::marker::{Marker, MarkerState};
-use flexvd_mbd::rotation::{rotated_vector_partial, rotation_matrix, skew};
+use flexvd_mbd::rotation::{rotated_vector_partial, rotation_matrix};
 use nalgebra::{DMatrix, Matrix3, Vector3, Vector4};
 
 const P0: usize = 7;
@@ -241,37 +241,19 @@ impl BodyDynamics for FlexibleBody {
     fn marker_kinematics(&self, m: &Marker, q: &[f64], qd: &[f64], out: &mut MarkerState) {
         // Paper eqns 15-18: the point carries the nodal translation, the axes the nodal
         // small rotation, a direction v becoming A (I + phi~) v.
+        self.marker_point_kinematics(m, q, qd, out);
         let nm = self.n_modes();
         let (p, pd) = (&q[P0..P0 + nm], &qd[P0..P0 + nm]);
         let th = th_of(q);
         let thd = th_of(qd);
         let a = rotation_matrix(&th);
-        let mut u = m.point;
-        let mut u_rate = Vector3::zeros();
         let mut phi = Vector3::zeros();
         let mut phi_rate = Vector3::zeros();
         for ai in 0..nm {
-            let t = self.marker_rows(m, ai);
             let r = self.rot_rows(m, ai);
-            u += t * p[ai];
-            u_rate += t * pd[ai];
             phi += r * p[ai];
             phi_rate += r * pd[ai];
         }
-        let b = rotated_vector_partial(&th, &u);
-        out.position = v3(q) + a * u;
-        out.velocity = v3(qd) + b * thd + a * u_rate;
-        out.jac_pos.fill(0.0);
-        out.jac_pos
-            .fixed_view_mut::<3, 3>(0, 0)
-            .copy_from(&Matrix3::identity());
-        out.jac_pos.fixed_view_mut::<3, 4>(0, 3).copy_from(&b);
-        for ai in 0..nm {
-            let c = a * self.marker_rows(m, ai);
-            out.jac_pos.fixed_view_mut::<3, 1>(0, P0 + ai).copy_from(&c);
-        }
-        out.conv_pos = rotated_vector_partial(&thd, &u) * thd
-            + rotated_vector_partial(&th, &u_rate) * thd * 2.0;
         for k in 0..3 {
             let v0 = m.axes.column(k).into_owned();
             let v = v0 + phi.cross(&v0);
@@ -290,6 +272,33 @@ impl BodyDynamics for FlexibleBody {
             out.conv_axes[k] = rotated_vector_partial(&thd, &v) * thd
                 + rotated_vector_partial(&th, &v_rate) * thd * 2.0;
         }
-        let _ = skew;
+    }
+
+    fn marker_point_kinematics(&self, m: &Marker, q: &[f64], qd: &[f64], out: &mut MarkerState) {
+        let nm = self.n_modes();
+        let (p, pd) = (&q[P0..P0 + nm], &qd[P0..P0 + nm]);
+        let th = th_of(q);
+        let thd = th_of(qd);
+        let a = rotation_matrix(&th);
+        let mut u = m.point;
+        let mut u_rate = Vector3::zeros();
+        out.jac_pos.fill(0.0);
+        for ai in 0..nm {
+            let t = self.marker_rows(m, ai);
+            u += t * p[ai];
+            u_rate += t * pd[ai];
+            out.jac_pos
+                .fixed_view_mut::<3, 1>(0, P0 + ai)
+                .copy_from(&(a * t));
+        }
+        let b = rotated_vector_partial(&th, &u);
+        out.position = v3(q) + a * u;
+        out.velocity = v3(qd) + b * thd + a * u_rate;
+        out.jac_pos
+            .fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&Matrix3::identity());
+        out.jac_pos.fixed_view_mut::<3, 4>(0, 3).copy_from(&b);
+        out.conv_pos = rotated_vector_partial(&thd, &u) * thd
+            + rotated_vector_partial(&th, &u_rate) * thd * 2.0;
     }
 }
