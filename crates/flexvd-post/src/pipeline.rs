@@ -102,7 +102,11 @@ pub fn render_frames(
     for &t in times {
         log.locate(t)?;
     }
-    let framing = Framing::new(model, &FrameState::at(log, model, log.t[0])?);
+    let framing = Framing::new(
+        model,
+        &FrameState::at(log, model, log.t[0])?,
+        opts.magnification,
+    );
     times
         .par_iter()
         .map(|&t| {

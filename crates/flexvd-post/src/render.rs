@@ -46,7 +46,9 @@ pub struct Framing {
 }
 
 impl Framing {
-    pub fn new(model: &FrameModel, first: &FrameState) -> Framing {
+    /// `magnification` sizes the margin: the run's largest deformation, magnified, must
+    /// stay in the picture.
+    pub fn new(model: &FrameModel, first: &FrameState, magnification: f64) -> Framing {
         let s = Scene::build(model, first, 0.0);
         let mut lo = Vector3::repeat(f64::INFINITY);
         let mut hi = Vector3::repeat(f64::NEG_INFINITY);
@@ -60,8 +62,9 @@ impl Framing {
             add(&(c - Vector3::new(w.radius, w.radius, 0.0)));
         }
         add(&Vector3::new(first.r.x, model.ground_height, first.r.z));
-        // Room for the magnified deformation and the arms' swing.
-        let pad = Vector3::repeat(0.12);
+        // Room for the arms' swing and the magnified deformation (the largest curve-point
+        // deformation rarely points straight out of the box: 0.7 of it suffices).
+        let pad = Vector3::repeat(0.1 + 0.7 * magnification * model.max_deformation);
         let (lo, hi) = (lo - pad, hi + pad);
         let origin = first.r;
         Framing {
@@ -241,6 +244,20 @@ pub fn render_frame(
                 None,
             );
         }
+    }
+    // Road lines may run under the caption and the colour bar: blank those strips.
+    let white = paint([255, 255, 255], 255);
+    if let Some(r) = Rect::from_xywh(0.0, 0.0, opts.width as f32, lay.area_y as f32) {
+        pix.fill_rect(r, &white, tf, None);
+    }
+    let bar_left = lay.bar_x - 0.6 * lay.font;
+    if let Some(r) = Rect::from_xywh(
+        bar_left,
+        0.0,
+        opts.width as f32 - bar_left,
+        opts.height as f32,
+    ) {
+        pix.fill_rect(r, &white, tf, None);
     }
     colour_bar(&mut pix, &lay, model.max_deformation);
     let f = lay.font;

@@ -27,7 +27,7 @@ fn opts(view: View) -> FrameOptions {
 
 fn render(p: f64, o: &FrameOptions) -> image::RgbImage {
     let model = common::two_bars();
-    let framing = Framing::new(&model, &common::state(0.0));
+    let framing = Framing::new(&model, &common::state(0.0), o.magnification);
     rgb(&render_frame(&model, &common::state(p), &framing, o).unwrap())
 }
 

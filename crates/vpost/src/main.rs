@@ -47,7 +47,12 @@ struct Cli {
     #[arg(short, long = "out-dir", default_value = "out/figures")]
     out_dir: PathBuf,
     /// Render deformed frames at these times [s] (comma-separated list)
-    #[arg(long, value_delimiter = ',', value_name = "T")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "T",
+        allow_negative_numbers = true
+    )]
     at: Vec<f64>,
     /// Render deformed frames every 1/FPS seconds over the whole run
     #[arg(long, value_name = "FPS")]

@@ -1,0 +1,238 @@
+//! The whole pipeline in a temporary folder: fe-prep, vdyn (undamped and damped), vpost,
+//! as the real executables; then the bad inputs vpost must refuse with a message, a
+//! non-zero exit and no panic. On failure each run prints command, folder, status and output.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+fn exe_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_BIN_EXE_vpost"))
+        .parent()
+        .unwrap()
+        .to_owned()
+}
+
+/// fe-prep and vdyn from the same target folder, built there if missing.
+fn sibling(name: &str) -> PathBuf {
+    let p = exe_dir().join(name);
+    if !p.exists() {
+        let dir = exe_dir();
+        let release = dir.file_name().is_some_and(|n| n == "release");
+        let mut c = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+        c.args(["build", "-q", "-p", "fe-prep", "-p", "vdyn", "--target-dir"])
+            .arg(dir.parent().unwrap());
+        if release {
+            c.arg("--release");
+        }
+        let st = c.status().expect("cargo runs");
+        assert!(st.success(), "building fe-prep and vdyn failed");
+    }
+    p
+}
+
+fn run(dir: &Path, exe: &Path, args: &[&str]) -> Output {
+    let out = Command::new(exe)
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("executable starts");
+    if std::env::var_os("VPOST_TEST_VERBOSE").is_some() {
+        eprintln!(
+            "{} {args:?} in {}: {}\n{}",
+            exe.display(),
+            dir.display(),
+            out.status,
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    out
+}
+
+fn describe(exe: &Path, args: &[&str], dir: &Path, out: &Output) -> String {
+    format!(
+        "command: {} {}\nfolder: {}\nstatus: {}\nstdout:\n{}\nstderr:\n{}",
+        exe.display(),
+        args.join(" "),
+        dir.display(),
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
+
+fn ok(dir: &Path, exe: &Path, args: &[&str]) -> Output {
+    let out = run(dir, exe, args);
+    assert!(
+        out.status.success(),
+        "expected success\n{}",
+        describe(exe, args, dir, &out)
+    );
+    out
+}
+
+/// The folder with out/dune-buggy.modes, out/vdyn-damped.mcap, out/vdyn-undamped.mcap.
+fn fixture() -> &'static Path {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap().keep();
+        ok(&dir, &sibling("fe-prep"), &[]);
+        ok(&dir, &sibling("vdyn"), &["-q"]);
+        ok(&dir, &sibling("vdyn"), &["-q", "--undamped"]);
+        dir
+    })
+}
+
+fn vpost() -> PathBuf {
+    PathBuf::from(env!("CARGO_BIN_EXE_vpost"))
+}
+
+#[test]
+fn default_run_writes_the_paper_figures() {
+    let dir = fixture();
+    ok(dir, &vpost(), &["-q"]);
+    let figs = dir.join("out/figures");
+    for (name, w, h) in [
+        ("fig7-com-height.png", 1000, 600),
+        ("fig8-ab-undamped.png", 1000, 600),
+        ("fig9-ab-damped.png", 1000, 600),
+        ("fig8-9-ab-overlay.png", 1000, 600),
+        ("forces.png", 1000, 900),
+        ("diagnostics.png", 1000, 1200),
+        ("fig10-deformed-iso.png", 1280, 720),
+        ("fig10-deformed-side.png", 1280, 720),
+    ] {
+        let img = image::open(figs.join(name))
+            .unwrap_or_else(|e| panic!("{name}: {e}"))
+            .to_rgb8();
+        assert_eq!(img.dimensions(), (w, h), "{name}");
+        let drawn = img.pixels().filter(|p| p.0 != [255, 255, 255]).count();
+        assert!(
+            drawn > (w * h / 100) as usize,
+            "{name}: only {drawn} pixels drawn"
+        );
+    }
+    let csv = std::fs::read_to_string(figs.join("vdyn-damped.csv")).unwrap();
+    assert!(csv.starts_with("t_s,com_x_m,com_y_m"));
+    assert_eq!(
+        csv.lines().count(),
+        1 + 801,
+        "header + 4 s at 200 Hz, both ends"
+    );
+}
+
+#[test]
+fn plotted_series_equal_the_logged_ones() {
+    use flexvd_post::plots;
+    use flexvd_post::run_log::RunLog;
+    let dir = fixture();
+    let path = dir.join("out/vdyn-damped.mcap");
+    let log = RunLog::read(&path, false).unwrap();
+    // The logged values, read independently of RunLog: raw JSON of /chassis.
+    let raw = flexvd_vehicle::log::read_log(&path).unwrap();
+    let chassis = &raw.messages["/chassis"];
+    let fig7 = plots::fig7_com_height(&[&log]);
+    let s = &fig7.panels[0].series[0];
+    assert_eq!(s.t.len(), chassis.len());
+    for (i, m) in chassis.iter().enumerate() {
+        assert_eq!(s.t[i], m["t"].as_f64().unwrap());
+        assert_eq!(s.y[i], m["com"][1].as_f64().unwrap(), "Fig. 7 plots com Y");
+    }
+    let ab = plots::ab_deflection("x", "x", &[&log]);
+    for (i, m) in chassis.iter().enumerate() {
+        // Plotted in mm.
+        assert_eq!(
+            ab.panels[0].series[0].y[i],
+            m["ab_deflection"].as_f64().unwrap() * 1e3
+        );
+    }
+    let forces = plots::forces(&log).unwrap();
+    let raw_forces = &raw.messages["/forces"];
+    for (k, s) in forces.panels[0].series.iter().enumerate() {
+        for (i, m) in raw_forces.iter().enumerate() {
+            assert_eq!(s.y[i], m["tires"][k]["force"].as_f64().unwrap() / 1e3);
+        }
+        assert_eq!(s.label, raw_forces[0]["tires"][k]["name"].as_str().unwrap());
+    }
+}
+
+#[test]
+fn frames_at_times_views_and_sizes() {
+    let dir = fixture();
+    ok(
+        dir,
+        &vpost(),
+        &[
+            "-q", "--at", "3.2,3.3", "--view", "side,top", "--size", "640x360", "-o", "frames",
+        ],
+    );
+    for v in ["side", "top"] {
+        for t in ["003.2000", "003.3000"] {
+            let p = dir.join(format!("frames/deformed-{v}-t{t}.png"));
+            let img = image::open(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            assert_eq!((img.width(), img.height()), (640, 360));
+        }
+    }
+    ok(
+        dir,
+        &vpost(),
+        &["-q", "--vtk", "--every", "10", "-o", "vtk"],
+    );
+    let pvd = std::fs::read_to_string(dir.join("vtk/chassis.pvd")).unwrap();
+    assert_eq!(pvd.matches("<DataSet").count(), 41, "0..4 s every 0.1 s");
+    let vtu = std::fs::read_to_string(dir.join("vtk/chassis-00032.vtu")).unwrap();
+    assert!(vtu.contains("Name=\"deformation\"") && vtu.contains("NumberOfCells=\""));
+}
+
+fn fails_with(args: &[&str], needle: &str) {
+    let dir = fixture();
+    let out = run(dir, &vpost(), args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    let d = describe(&vpost(), args, dir, &out);
+    assert_eq!(out.status.code(), Some(1), "expected exit 1\n{d}");
+    assert!(!err.contains("panicked"), "panic\n{d}");
+    assert!(
+        err.contains("vpost: error:") && err.contains(needle),
+        "expected '{needle}'\n{d}"
+    );
+}
+
+#[test]
+fn bad_inputs_are_refused_with_a_clear_message() {
+    let dir = fixture();
+    fails_with(&["--log", "out/missing.mcap"], "cannot read");
+    std::fs::write(dir.join("not-a-log.mcap"), b"hello, this is not MCAP").unwrap();
+    fails_with(&["--log", "not-a-log.mcap"], "not an MCAP file");
+    // A killed run: the first 40 % of a log.
+    let bytes = std::fs::read(dir.join("out/vdyn-damped.mcap")).unwrap();
+    std::fs::write(dir.join("cut.mcap"), &bytes[..bytes.len() * 2 / 5]).unwrap();
+    fails_with(&["--log", "cut.mcap"], "truncated log");
+    ok(
+        dir,
+        &vpost(),
+        &["-q", "--log", "cut.mcap", "--allow-truncated", "-o", "cut"],
+    );
+    // Only the MCAP header: a valid start, no channels.
+    std::fs::write(dir.join("empty.mcap"), &bytes[..8]).unwrap();
+    fails_with(
+        &["--log", "empty.mcap", "--allow-truncated"],
+        "channel /chassis is missing",
+    );
+    // A modes file from another chassis input.
+    let modes = flexvd_files::ModesFile::read(&dir.join("out/dune-buggy.modes")).unwrap();
+    let mut other = modes.clone();
+    other.input_hash = "0".repeat(64);
+    other.write(&dir.join("other.modes")).unwrap();
+    fails_with(&["--modes", "other.modes"], "do not belong together");
+    fails_with(&["--modes", "out/nothing.modes"], "cannot read");
+    fails_with(&["--at", "99"], "outside the logged time range");
+    fails_with(&["--at", "-1"], "outside the logged time range");
+    std::fs::write(dir.join("a-file"), b"").unwrap();
+    fails_with(&["-o", "a-file/figures"], "cannot write");
+    fails_with(&["--size", "12x"], "--size");
+    fails_with(
+        &["--view", "below"],
+        "expected one of iso, side, top, front",
+    );
+    fails_with(&["--every", "0", "--vtk"], "--every");
+}
