@@ -14,26 +14,28 @@ use flexvd_files::Invariants;
 use nalgebra::{Matrix3, Vector3};
 
 /// Displacement fields at the points: `fields[i]` is (points x modes), component i.
-fn fields(points: &[MassPoint], modes: &Mat<f64>) -> [Mat<f64>; 3] {
-    let nm = modes.ncols();
-    let mut f = [
-        Mat::zeros(points.len(), nm),
-        Mat::zeros(points.len(), nm),
-        Mat::zeros(points.len(), nm),
-    ];
+fn fields(points: &[MassPoint], rows: &[f64], nm: usize) -> [Mat<f64>; 3] {
+    // `rows` is the modal matrix row-major (DOF x modes), so the 12 rows a point needs are
+    // contiguous and the inner loop over modes vectorizes.
+    let np = points.len();
+    let mut f = [Mat::zeros(np, nm), Mat::zeros(np, nm), Mat::zeros(np, nm)];
+    let mut u = vec![0.0f64; 3 * nm];
     for (p, pt) in points.iter().enumerate() {
-        for a in 0..nm {
-            let mut u = [0.0; 3];
-            for (k, &d) in pt.dofs.iter().enumerate() {
-                let b = modes[(d, a)];
-                if b != 0.0 {
-                    for (i, ui) in u.iter_mut().enumerate() {
-                        *ui += pt.n[(i, k)] * b;
+        u.iter_mut().for_each(|v| *v = 0.0);
+        for (k, &d) in pt.dofs.iter().enumerate() {
+            let row = &rows[d * nm..(d + 1) * nm];
+            for i in 0..3 {
+                let c = pt.n[(i, k)];
+                if c != 0.0 {
+                    for (ua, ba) in u[i * nm..(i + 1) * nm].iter_mut().zip(row) {
+                        *ua += c * ba;
                     }
                 }
             }
-            for i in 0..3 {
-                f[i][(p, a)] = u[i];
+        }
+        for i in 0..3 {
+            for a in 0..nm {
+                f[i][(p, a)] = u[i * nm + a];
             }
         }
     }
@@ -53,24 +55,30 @@ pub fn invariants(points: &[MassPoint], modes: &Mat<f64>) -> Invariants {
     let mut s = vec![[0.0; 3]; nm];
     let mut xa0 = vec![[[0.0; 3]; 3]; nm];
     let mut xab = vec![[[0.0; 3]; 3]; nm * nm];
+    let rows: Vec<f64> = (0..modes.nrows())
+        .flat_map(|d| (0..nm).map(move |a| (d, a)))
+        .map(|(d, a)| modes[(d, a)])
+        .collect();
     // Chunks bound the memory of the field matrices (points x modes x 3).
     for chunk in points.chunks(65_536) {
-        let f = fields(chunk, modes);
+        let f = fields(chunk, &rows, nm);
         let wf: [Mat<f64>; 3] = std::array::from_fn(|i| {
             Mat::from_fn(chunk.len(), nm, |p, a| chunk[p].w * f[i][(p, a)])
         });
-        for a in 0..nm {
-            for i in 0..3 {
-                for (p, pt) in chunk.iter().enumerate() {
-                    let v = wf[i][(p, a)];
-                    s[a][i] += v;
-                    for j in 0..3 {
-                        xa0[a][i][j] += v * pt.x[j];
-                    }
-                }
-            }
-        }
+        // Positions with a column of ones: [x y z 1] gives X_a0 and s_a in one product.
+        let x1 = Mat::from_fn(
+            chunk.len(),
+            4,
+            |p, j| if j < 3 { chunk[p].x[j] } else { 1.0 },
+        );
         for i in 0..3 {
+            let g = wf[i].transpose() * &x1;
+            for a in 0..nm {
+                for j in 0..3 {
+                    xa0[a][i][j] += g[(a, j)];
+                }
+                s[a][i] += g[(a, 3)];
+            }
             for j in 0..3 {
                 let g = wf[i].transpose() * &f[j];
                 for a in 0..nm {
