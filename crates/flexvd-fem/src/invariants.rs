@@ -17,8 +17,9 @@ use nalgebra::{Matrix3, Vector3};
 fn fields(points: &[MassPoint], rows: &[f64], nm: usize) -> [Mat<f64>; 3] {
     // `rows` is the modal matrix row-major (DOF x modes), so the 12 rows a point needs are
     // contiguous and the inner loop over modes vectorizes.
+    // Stored transposed (modes x points) so each point's column is written contiguously.
     let np = points.len();
-    let mut f = [Mat::zeros(np, nm), Mat::zeros(np, nm), Mat::zeros(np, nm)];
+    let mut f = [Mat::zeros(nm, np), Mat::zeros(nm, np), Mat::zeros(nm, np)];
     let mut u = vec![0.0f64; 3 * nm];
     for (p, pt) in points.iter().enumerate() {
         u.iter_mut().for_each(|v| *v = 0.0);
@@ -34,9 +35,7 @@ fn fields(points: &[MassPoint], rows: &[f64], nm: usize) -> [Mat<f64>; 3] {
             }
         }
         for i in 0..3 {
-            for a in 0..nm {
-                f[i][(p, a)] = u[i * nm + a];
-            }
+            f[i].col_mut(p).copy_from(faer::ColRef::from_slice(&u[i * nm..(i + 1) * nm]));
         }
     }
     f
@@ -59,11 +58,11 @@ pub fn invariants(points: &[MassPoint], modes: &Mat<f64>) -> Invariants {
         .flat_map(|d| (0..nm).map(move |a| (d, a)))
         .map(|(d, a)| modes[(d, a)])
         .collect();
-    // Chunks bound the memory of the field matrices (points x modes x 3).
+    // Chunks bound the memory of the field matrices (modes x points x 3).
     for chunk in points.chunks(65_536) {
         let f = fields(chunk, &rows, nm);
         let wf: [Mat<f64>; 3] = std::array::from_fn(|i| {
-            Mat::from_fn(chunk.len(), nm, |p, a| chunk[p].w * f[i][(p, a)])
+            Mat::from_fn(nm, chunk.len(), |a, p| chunk[p].w * f[i][(a, p)])
         });
         // Positions with a column of ones: [x y z 1] gives X_a0 and s_a in one product.
         let x1 = Mat::from_fn(
@@ -72,7 +71,7 @@ pub fn invariants(points: &[MassPoint], modes: &Mat<f64>) -> Invariants {
             |p, j| if j < 3 { chunk[p].x[j] } else { 1.0 },
         );
         for i in 0..3 {
-            let g = wf[i].transpose() * &x1;
+            let g = &wf[i] * &x1;
             for a in 0..nm {
                 for j in 0..3 {
                     xa0[a][i][j] += g[(a, j)];
@@ -80,7 +79,7 @@ pub fn invariants(points: &[MassPoint], modes: &Mat<f64>) -> Invariants {
                 s[a][i] += g[(a, 3)];
             }
             for j in 0..3 {
-                let g = wf[i].transpose() * &f[j];
+                let g = &wf[i] * f[j].transpose();
                 for a in 0..nm {
                     for b in 0..nm {
                         xab[a * nm + b][i][j] += g[(a, b)];
