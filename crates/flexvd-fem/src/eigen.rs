@@ -305,6 +305,9 @@ struct Basis {
     v: Mat<f64>,
     mv: Mat<f64>,
     kv: Mat<f64>,
+    /// The projected stiffness V^T K V, kept up to date column block by column block so
+    /// Rayleigh-Ritz costs O(len * cnt * n) per step instead of O(len^2 * n).
+    h: Mat<f64>,
     len: usize,
 }
 
@@ -394,6 +397,7 @@ pub fn sparse_with(
         v: Mat::zeros(n, max_basis),
         mv: Mat::zeros(n, max_basis),
         kv: Mat::zeros(n, max_basis),
+        h: Mat::zeros(max_basis, max_basis),
         len: 0,
     };
 
@@ -462,6 +466,13 @@ pub fn sparse_with(
             let mwn = &mw * &scale;
             basis.mv.subcols_mut(j, cnt).copy_from(&mwn);
             spmm(ks, wn.as_ref(), basis.kv.subcols_mut(j, cnt));
+            let hc = basis.v.subcols(0, j + cnt).transpose() * basis.kv.subcols(j, cnt);
+            for r in 0..j + cnt {
+                for c in 0..cnt {
+                    basis.h[(r, j + c)] = hc[(r, c)];
+                    basis.h[(j + c, r)] = hc[(r, c)];
+                }
+            }
             basis.len += cnt;
         }
         iterations += 1;
@@ -469,8 +480,7 @@ pub fn sparse_with(
         // Rayleigh-Ritz on (K, M) over the M-orthonormal basis.
         let len = basis.len;
         let vb = basis.v.subcols(0, len);
-        let kr = vb.transpose() * basis.kv.subcols(0, len);
-        let kr = Mat::from_fn(len, len, |i, j| 0.5 * (kr[(i, j)] + kr[(j, i)]));
+        let kr = basis.h.submatrix(0, 0, len, len).to_owned();
         let evd = kr
             .self_adjoint_eigen(Side::Lower)
             .map_err(|_| EigenError::NoConvergence)?;
@@ -552,6 +562,11 @@ pub fn sparse_with(
             basis.v.subcols_mut(0, keep).copy_from(&nv);
             basis.mv.subcols_mut(0, keep).copy_from(&nmv);
             basis.kv.subcols_mut(0, keep).copy_from(&nkv);
+            // The kept vectors are Ritz vectors: V^T K V becomes diag(theta) exactly.
+            basis.h.submatrix_mut(0, 0, keep, keep).fill(0.0);
+            for i in 0..keep {
+                basis.h[(i, i)] = th[i];
+            }
             basis.len = keep;
         }
         let mut rhs = Mat::zeros(n, cnt);

@@ -35,7 +35,8 @@ fn fields(points: &[MassPoint], rows: &[f64], nm: usize) -> [Mat<f64>; 3] {
             }
         }
         for i in 0..3 {
-            f[i].col_mut(p).copy_from(faer::ColRef::from_slice(&u[i * nm..(i + 1) * nm]));
+            f[i].col_mut(p)
+                .copy_from(faer::ColRef::from_slice(&u[i * nm..(i + 1) * nm]));
         }
     }
     f
