@@ -175,8 +175,8 @@ pub struct DefaultSet {
 }
 
 /// The paper's figures from our run: Fig. 7, Figs. 8-9 (each log and, with two, overlaid),
-/// forces, diagnostics, Fig. 10 (deformed chassis at the largest A-B deflection, iso and
-/// side), and the CSV of every log. Returns what was written.
+/// forces, diagnostics, Fig. 10 (deformed chassis at the largest A-B deflection, in the
+/// four views), and the CSV of every log. Returns what was written.
 pub fn default_figures(inp: &Inputs, dir: &Path, set: &DefaultSet) -> Result<Vec<PathBuf>> {
     let (pw, ph) = set.plot_size;
     let mut out = vec![];
@@ -219,7 +219,7 @@ pub fn default_figures(inp: &Inputs, dir: &Path, set: &DefaultSet) -> Result<Vec
     out.push(save_figure(&plots::diagnostics(primary)?, dir, pw, ph * 2)?);
     let model = FrameModel::new(primary, &inp.modes)?;
     let t = time_of_max_deflection(primary);
-    for view in [View::Iso, View::Side] {
+    for view in View::ALL {
         let opts = FrameOptions {
             view,
             width: set.frame_size.0,

@@ -261,7 +261,7 @@ pub fn render_figure(fig: &Figure, w: u32, h: u32) -> Result<image::RgbImage> {
                 .y_desc(&p.y_label)
                 .label_style(("sans-serif", font))
                 .axis_desc_style(("sans-serif", font))
-                .light_line_style(RGBColor(235, 235, 235))
+                .light_line_style(WHITE)
                 .draw()
                 .map_err(|e| err(e.to_string()))?;
             for (i, s) in p.series.iter().enumerate() {

@@ -190,7 +190,14 @@ impl RunLog {
         let state_msgs = channel("/state")?;
         // A killed run may leave one channel a sample ahead of another inside the last
         // chunk: use the samples every needed channel has.
-        let n = chassis_msgs.len().min(state_msgs.len());
+        let mut n = chassis_msgs.len().min(state_msgs.len());
+        if contents.truncated {
+            for topic in ["/forces", "/energy", "/diagnostics"] {
+                if let Some(m) = contents.messages.get(topic).filter(|m| !m.is_empty()) {
+                    n = n.min(m.len());
+                }
+            }
+        }
         if contents.truncated && !allow_truncated {
             return Err(PostError::Truncated {
                 path: path.to_owned(),

@@ -22,7 +22,7 @@ const DEFAULT_UNDAMPED: &str = "out/vdyn-undamped.mcap";
 With no arguments vpost reads out/vdyn-damped.mcap (and out/vdyn-undamped.mcap if present)
 with out/dune-buggy.modes and writes the default figures into out/figures/:
 fig7-com-height.png, fig8-ab-undamped.png, fig9-ab-damped.png, fig8-9-ab-overlay.png,
-forces.png, diagnostics.png, fig10-deformed-iso.png, fig10-deformed-side.png and a CSV per log.
+forces.png, diagnostics.png, fig10-deformed-{iso,side,top,front}.png and a CSV per log.
 
 Examples:
   vpost                                        the default figures into out/figures/

@@ -101,6 +101,8 @@ fn default_run_writes_the_paper_figures() {
         ("diagnostics.png", 1000, 1200),
         ("fig10-deformed-iso.png", 1280, 720),
         ("fig10-deformed-side.png", 1280, 720),
+        ("fig10-deformed-top.png", 1280, 720),
+        ("fig10-deformed-front.png", 1280, 720),
     ] {
         let img = image::open(figs.join(name))
             .unwrap_or_else(|e| panic!("{name}: {e}"))
