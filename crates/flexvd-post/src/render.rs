@@ -74,6 +74,11 @@ impl Framing {
         }
     }
 
+    /// The camera of a frame whose chassis origin is at `chassis`.
+    pub fn camera_for(&self, opts: &FrameOptions, chassis: &Vector3<f64>) -> Camera {
+        self.camera(opts, chassis).0
+    }
+
     fn camera(&self, opts: &FrameOptions, chassis: &Vector3<f64>) -> (Camera, Layout) {
         let layout = Layout::new(opts.width, opts.height);
         let mut lo = self.lo + chassis;

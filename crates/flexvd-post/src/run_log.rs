@@ -305,8 +305,9 @@ impl RunLog {
         };
         for (i, m) in chassis_msgs[..n].iter().enumerate() {
             let ti = c.num(m, i, "t")?;
+            // ti is finite (checked by num), so <= is the negation of >.
             if let Some(&prev) = t.last()
-                && !(ti > prev)
+                && ti <= prev
             {
                 return Err(c.bad(
                     i,
@@ -490,7 +491,7 @@ fn read_forces(path: &Path, msgs: &[Value]) -> Result<ForceSeries> {
 pub fn damping_label(d: &flexvd_vehicle::flexible::damping::MaterialDamping) -> String {
     use flexvd_vehicle::flexible::damping::MaterialDamping as D;
     match *d {
-        D::Modal { ratio } if ratio == 0.0 => "undamped".into(),
+        D::Modal { ratio: 0.0 } => "undamped".into(),
         D::Modal { ratio } => format!("{} % modal damping", ratio * 100.0),
         D::KelvinVoigt { tau } => format!("Kelvin-Voigt tau = {tau} s"),
         D::Rayleigh { alpha, beta } => format!("Rayleigh alpha = {alpha}, beta = {beta}"),

@@ -4,6 +4,7 @@ mod common;
 
 use flexvd_post::camera::View;
 use flexvd_post::render::{FrameOptions, Framing, encode_png, render_frame};
+use flexvd_post::scene::Scene;
 use std::path::PathBuf;
 
 fn rgb(pix: &tiny_skia::Pixmap) -> image::RgbImage {
@@ -79,7 +80,23 @@ fn golden_frames_match_within_a_pixel_budget() {
 fn the_picture_changes_where_and_only_where_the_deformation_does() {
     let o = opts(View::Side);
     let (a, b) = (render(0.0, &o), render(0.004, &o));
-    let img_w = a.width();
+    // Where element 1 (the only one that deforms) is drawn, in either state: the
+    // projected box of its curve points, widened by the stroke's half width plus
+    // anti-aliasing (2.2 x 0.75 px base width / 2 + 2 px).
+    let model = common::two_bars();
+    let framing = Framing::new(&model, &common::state(0.0), o.magnification);
+    let cam = framing.camera_for(&o, &common::state(0.0).r);
+    let (mut lo, mut hi) = ((f32::MAX, f32::MAX), (f32::MIN, f32::MIN));
+    for p in [0.0, 0.004] {
+        let s = Scene::build(&model, &common::state(p), o.magnification);
+        let per = s.deformed.len() / 2;
+        for q in s.deformed[per..].iter().chain(&s.undeformed[per..]) {
+            let (x, y) = cam.project(q);
+            lo = (lo.0.min(x), lo.1.min(y));
+            hi = (hi.0.max(x), hi.1.max(y));
+        }
+    }
+    let margin = 3.0;
     let changed: Vec<(u32, u32)> = a
         .enumerate_pixels()
         .filter(|(x, y, px)| *px != b.get_pixel(*x, *y))
@@ -90,15 +107,16 @@ fn the_picture_changes_where_and_only_where_the_deformation_does() {
         "deforming element 1 must change the picture ({} px)",
         changed.len()
     );
-    // Every change lies in the right half (element 1 sits at X > 0.4, drawn on the left
-    // in the side view, which looks along +Z with -X to the right) and inside the element's
-    // vertical band.
-    let xs: Vec<u32> = changed.iter().map(|c| c.0).collect();
-    let (min_x, max_x) = (*xs.iter().min().unwrap(), *xs.iter().max().unwrap());
-    assert!(
-        max_x < img_w / 2,
-        "changes at x in [{min_x}, {max_x}] reach the undeformed element's half"
-    );
+    for &(x, y) in &changed {
+        let (x, y) = (x as f32 + 0.5, y as f32 + 0.5);
+        assert!(
+            x >= lo.0 - margin && x <= hi.0 + margin && y >= lo.1 - margin && y <= hi.1 + margin,
+            "pixel ({x}, {y}) changed outside element 1's box {lo:?}..{hi:?}"
+        );
+    }
+    // And the deforming element's box does not reach the still element (left half of
+    // the side view holds X > 0, the deforming bar).
+    assert!(hi.0 < a.width() as f32 / 2.0);
 }
 
 #[test]
