@@ -3,18 +3,13 @@
 #   fe-prep  -> out/dune-buggy.modes          (chassis modes and invariants; cached)
 #   vdyn     -> out/vdyn-damped.mcap          (5 % modal damping, the paper's Fig. 9 case)
 #               out/vdyn-undamped.mcap        (0 %, Fig. 8)
-#   vpost    -> out/figures/                  (when the vpost stage exists)
+#   vpost    -> out/figures/                  (Figs. 7-10, forces, diagnostics, CSV)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release -q --workspace --bins
 bin=target/release
 "$bin/fe-prep"
-if [ -x "$bin/vdyn" ]; then
-  "$bin/vdyn"
-  "$bin/vdyn" --undamped
-fi
-if [ -x "$bin/vpost" ]; then
-  "$bin/vpost"
-else
-  echo "paper.sh: vpost (figures) is not built yet; logs are in out/" >&2
-fi
+"$bin/vdyn"
+"$bin/vdyn" --undamped
+"$bin/vpost"
+echo "paper.sh: figures in out/figures/" >&2
