@@ -14,6 +14,8 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
+pub mod stress;
+
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Design {
@@ -25,6 +27,31 @@ pub struct Design {
     pub equipment: Vec<Equipment>,
     pub targets: Targets,
     pub node_sets: BTreeMap<String, Vec<String>>,
+    /// The at-rest stress objective (issue 15); absent: frequencies and mass only.
+    #[serde(default)]
+    pub stress: Option<StressTarget>,
+    /// The vehicle of `stress.vehicle`, loaded by [`Design::from_file`].
+    #[serde(skip)]
+    pub vehicle: Option<flexvd_vehicle::vehicle::VehicleDescription>,
+}
+
+/// `[stress]`: the chassis at rest on the vehicle's suspension (stress.rs).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StressTarget {
+    /// Vehicle description whose static corner loads load the chassis, relative to the
+    /// design file.
+    pub vehicle: String,
+    /// Peak von Mises stress allowed at rest [MPa].
+    pub rest_limit_mpa: f64,
+    /// Weight of the one-sided residual ln(soft max / limit) against the frequencies'
+    /// ln(f / f*) residuals (weight 1 each).
+    #[serde(default = "one")]
+    pub weight: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -74,6 +101,26 @@ pub struct Family {
     pub aspect: Option<f64>,
     #[serde(default)]
     pub tune_aspect: bool,
+    /// Bounds on the aspect (both or neither), as for the diameter.
+    #[serde(default)]
+    pub min_aspect: Option<f64>,
+    #[serde(default)]
+    pub max_aspect: Option<f64>,
+    /// Bounds on the outer diameter [m] (issue 15: the sizes builders use). With both
+    /// given the calibration moves D inside them (a logistic map of an unbounded unknown),
+    /// without them on ln D.
+    #[serde(default)]
+    pub min_diameter: Option<f64>,
+    #[serde(default)]
+    pub max_diameter: Option<f64>,
+    /// Tune the wall thickness on its own, inside [min_wall, max_wall] [m] (the nominal
+    /// wall is `wall_ratio` x the nominal D); without it the wall stays `wall_ratio` x D.
+    #[serde(default)]
+    pub tune_wall: bool,
+    #[serde(default)]
+    pub min_wall: Option<f64>,
+    #[serde(default)]
+    pub max_wall: Option<f64>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -103,6 +150,8 @@ pub struct Params {
     pub diameters: Vec<f64>,
     /// Aspect ratio of each family (1 for circular tubes).
     pub aspects: Vec<f64>,
+    /// Wall thickness of each family [m].
+    pub walls: Vec<f64>,
     /// Mass of each equipment item [kg] (in `Design::equipment` order).
     pub masses: Vec<f64>,
 }
@@ -118,7 +167,22 @@ impl Design {
     pub fn from_file(path: &Path) -> Result<Design> {
         let text =
             std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-        toml::from_str(&text).with_context(|| format!("parsing {}", path.display()))
+        let mut d: Design =
+            toml::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
+        if let Some(st) = &d.stress {
+            let vp = path.parent().unwrap_or(Path::new(".")).join(&st.vehicle);
+            let vt = std::fs::read_to_string(&vp).with_context(|| {
+                format!(
+                    "{}: stress.vehicle: reading {}",
+                    path.display(),
+                    vp.display()
+                )
+            })?;
+            let v = flexvd_vehicle::vehicle::parse(&vt, &vp.display().to_string())
+                .map_err(|e| anyhow::anyhow!("{e}"))?;
+            d.vehicle = Some(v);
+        }
+        Ok(d)
     }
 
     pub fn nominal(&self) -> Params {
@@ -128,6 +192,11 @@ impl Design {
                 .family
                 .iter()
                 .map(|f| f.aspect.unwrap_or(1.0))
+                .collect(),
+            walls: self
+                .family
+                .iter()
+                .map(|f| f.outer_diameter * f.wall_ratio)
                 .collect(),
             masses: self.equipment.iter().map(|e| e.mass).collect(),
         }
@@ -252,7 +321,13 @@ impl Design {
         writeln!(s, "youngs_modulus = {:e}", self.material.youngs_modulus)?;
         writeln!(s, "poisson_ratio = {}", self.material.poisson_ratio)?;
         writeln!(s, "density = {:.1}", self.material.density)?;
-        for ((f, d), a) in self.family.iter().zip(&p.diameters).zip(&p.aspects) {
+        for (((f, d), a), t) in self
+            .family
+            .iter()
+            .zip(&p.diameters)
+            .zip(&p.aspects)
+            .zip(&p.walls)
+        {
             writeln!(s, "\n# {}", f.what)?;
             if f.aspect.is_some() {
                 writeln!(
@@ -261,15 +336,13 @@ impl Design {
                     f.name,
                     d * a.sqrt(),
                     d / a.sqrt(),
-                    d * f.wall_ratio
+                    t
                 )?;
             } else {
                 writeln!(
                     s,
                     "[[sections]]\nname = \"{}\"\nshape = \"tube\"\nouter_diameter = {:.9}\nwall = {:.9}",
-                    f.name,
-                    d,
-                    d * f.wall_ratio
+                    f.name, d, t
                 )?;
             }
         }
@@ -293,13 +366,19 @@ impl Design {
     /// X-Z, Y-Z products vanish by symmetry) and the second-moment tensor about the target
     /// centre (Sigma = tr(I)/2 - I). Among the solutions the one closest (relative) to the
     /// nominal masses is taken, within each item's bounds (active-set iteration).
-    pub fn solve_masses(&self, diameters: &[f64], aspects: &[f64]) -> Result<Vec<f64>> {
+    pub fn solve_masses(
+        &self,
+        diameters: &[f64],
+        aspects: &[f64],
+        walls: &[f64],
+    ) -> Result<Vec<f64>> {
         let mut d2 = self.clone();
         d2.equipment.clear();
         let frame = flexvd_fem::massprops::mass_properties(
             &d2.chassis(&Params {
                 diameters: diameters.to_vec(),
                 aspects: aspects.to_vec(),
+                walls: walls.to_vec(),
                 masses: vec![],
             })?
             .mesh,
@@ -424,6 +503,17 @@ impl Design {
 
     /// The lowest `n` elastic frequencies (Hz) of the design point.
     pub fn frequencies_n(&self, p: &Params, n: usize) -> Result<Vec<f64>> {
+        Ok(self.evaluate(p, n, false)?.0)
+    }
+
+    /// The lowest `n` elastic frequencies (Hz) and, with `stresses` and a `[stress]`
+    /// section, every element's largest von Mises stress at rest [Pa] (stress.rs).
+    pub fn evaluate(
+        &self,
+        p: &Params,
+        n: usize,
+        stresses: bool,
+    ) -> Result<(Vec<f64>, Option<Vec<f64>>)> {
         let ch = self.chassis(p)?;
         let prep = prepare(
             &ch,
@@ -433,7 +523,11 @@ impl Design {
                 ..Default::default()
             },
         )?;
-        Ok(prep.file.frequencies_hz)
+        let vm = match (&self.vehicle, stresses) {
+            (Some(v), true) => Some(stress::rest_von_mises(&prep, v)?),
+            _ => None,
+        };
+        Ok((prep.file.frequencies_hz, vm))
     }
 }
 
@@ -442,6 +536,26 @@ pub struct Calibrated {
     pub params: Params,
     pub frequencies: Vec<f64>,
     pub iterations: usize,
+    /// Largest von Mises stress at rest [Pa] (designs with a `[stress]` section).
+    pub rest_peak: Option<f64>,
+}
+
+/// Map between a family's size and the calibration's unknown: ln D without bounds, else
+/// the logit of D's place between them (so every step stays inside).
+fn to_unknown(v: f64, lo: Option<f64>, hi: Option<f64>) -> f64 {
+    match (lo, hi) {
+        (Some(a), Some(b)) => {
+            let s = ((v - a) / (b - a)).clamp(1e-6, 1.0 - 1e-6);
+            (s / (1.0 - s)).ln()
+        }
+        _ => v.ln(),
+    }
+}
+fn from_unknown(x: f64, lo: Option<f64>, hi: Option<f64>) -> f64 {
+    match (lo, hi) {
+        (Some(a), Some(b)) => a + (b - a) / (1.0 + (-x).exp()),
+        _ => x.exp(),
+    }
 }
 
 /// Levenberg-Marquardt on the log-diameters of the tunable families, residuals
@@ -467,11 +581,30 @@ pub fn calibrate(design: &Design, log: &mut dyn FnMut(&str)) -> Result<Calibrate
     let tunable_aspect: Vec<usize> = (0..design.family.len())
         .filter(|&i| design.family[i].tune_aspect)
         .collect();
+    let tunable_wall: Vec<usize> = (0..design.family.len())
+        .filter(|&i| design.family[i].tune_wall)
+        .collect();
+    let fam = &design.family;
     let nominal = design.nominal();
     let x0: Vec<f64> = tunable
         .iter()
-        .map(|&i| nominal.diameters[i].ln())
-        .chain(tunable_aspect.iter().map(|&i| nominal.aspects[i].ln()))
+        .map(|&i| {
+            to_unknown(
+                nominal.diameters[i],
+                fam[i].min_diameter,
+                fam[i].max_diameter,
+            )
+        })
+        .chain(
+            tunable_aspect
+                .iter()
+                .map(|&i| to_unknown(nominal.aspects[i], fam[i].min_aspect, fam[i].max_aspect)),
+        )
+        .chain(
+            tunable_wall
+                .iter()
+                .map(|&i| to_unknown(nominal.walls[i], fam[i].min_wall, fam[i].max_wall)),
+        )
         .collect();
     let target: Vec<f64> = design.targets.frequencies_hz.clone();
     let nf = target.len();
@@ -480,48 +613,68 @@ pub fn calibrate(design: &Design, log: &mut dyn FnMut(&str)) -> Result<Calibrate
         let mut d = nominal.diameters.clone();
         let mut asp = nominal.aspects.clone();
         for (k, &i) in tunable.iter().enumerate() {
-            d[i] = x[k].exp();
+            d[i] = from_unknown(x[k], fam[i].min_diameter, fam[i].max_diameter);
         }
         for (k, &i) in tunable_aspect.iter().enumerate() {
-            asp[i] = x[tunable.len() + k].exp();
+            asp[i] = from_unknown(x[tunable.len() + k], fam[i].min_aspect, fam[i].max_aspect);
         }
-        let m = design.solve_masses(&d, &asp)?;
+        let mut t: Vec<f64> = fam.iter().zip(&d).map(|(f, d)| d * f.wall_ratio).collect();
+        for (k, &i) in tunable_wall.iter().enumerate() {
+            let x = x[tunable.len() + tunable_aspect.len() + k];
+            t[i] = from_unknown(x, fam[i].min_wall, fam[i].max_wall);
+        }
+        let m = design.solve_masses(&d, &asp, &t)?;
         Ok(Params {
             diameters: d,
             aspects: asp,
+            walls: t,
             masses: m,
         })
     };
-    let resid = |x: &[f64]| -> Result<(DVector<f64>, Params, Vec<f64>)> {
+    let stress = design.stress.clone().filter(|_| design.vehicle.is_some());
+    let ns = usize::from(stress.is_some());
+    // Residuals, the design point, its frequencies and its at-rest peak stress.
+    type Eval = (DVector<f64>, Params, Vec<f64>, Option<f64>);
+    let resid = |x: &[f64]| -> Result<Eval> {
         let p = params_at(x)?;
-        let fa = design.frequencies_n(&p, nf + 1)?;
+        let (fa, vm) = design.evaluate(&p, nf + 1, stress.is_some())?;
         let f = fa[..nf].to_vec();
-        let mut r = DVector::zeros(nf + 1 + x.len());
+        let mut r = DVector::zeros(nf + 1 + ns + x.len());
         for i in 0..nf {
             r[i] = (f[i] / target[i]).ln();
         }
         // Keep the first unmatched mode clear of the last target (one-sided), so that the
         // search raises a whole cluster of modes instead of stalling on a crossing.
         r[nf] = (fa[nf] / (SEPARATION * target[nf - 1])).ln().min(0.0);
-        for k in 0..x.len() {
-            r[nf + 1 + k] = reg * (x[k] - x0[k]);
+        // The at-rest stress, one-sided: only a soft maximum above the limit costs.
+        let mut peak = None;
+        if let (Some(st), Some(vm)) = (&stress, &vm) {
+            peak = Some(vm.iter().copied().fold(0.0, f64::max));
+            let soft = stress::soft_max(vm);
+            r[nf + 1] = st.weight * (soft / (st.rest_limit_mpa * 1e6)).ln().max(0.0);
         }
-        Ok((r, p, f))
+        for k in 0..x.len() {
+            r[nf + 1 + ns + k] = reg * (x[k] - x0[k]);
+        }
+        Ok((r, p, f, peak))
     };
     let mut x = x0.clone();
-    let (mut r, mut p, mut f) = resid(&x)?;
+    let (mut r, mut p, mut f, mut peak) = resid(&x)?;
     let mut mu = 1e-2;
     let mut it = 0;
     while it < MAX_ITERATIONS {
         it += 1;
         let worst = (0..nf).map(|i| r[i].abs()).fold(0.0, f64::max);
         log(&format!(
-            "iter {it}: frequencies {:?} Hz, worst |ln f/f*| = {worst:.2e}",
+            "iter {it}: frequencies {:?} Hz, worst |ln f/f*| = {worst:.2e}{}",
             f.iter()
                 .map(|v| (v * 1000.0).round() / 1000.0)
-                .collect::<Vec<_>>()
+                .collect::<Vec<_>>(),
+            peak.map(|s| format!(", peak at rest {:.1} MPa", s * 1e-6))
+                .unwrap_or_default()
         ));
-        if worst < 2e-3 {
+        let stress_met = ns == 0 || r[nf + 1] == 0.0;
+        if worst < 2e-3 && stress_met {
             break;
         }
         let h = 1e-4;
@@ -529,8 +682,16 @@ pub fn calibrate(design: &Design, log: &mut dyn FnMut(&str)) -> Result<Calibrate
         for k in 0..x.len() {
             let mut xp = x.clone();
             xp[k] += h;
-            let (rp, _, _) = resid(&xp)?;
-            jac.set_column(k, &((rp - &r) / h));
+            // A point whose equipment masses cannot meet the targets within their
+            // bounds has no residual: difference backward instead.
+            let col = match resid(&xp) {
+                Ok((rp, _, _, _)) => (rp - &r) / h,
+                Err(_) => {
+                    xp[k] = x[k] - h;
+                    (&r - resid(&xp)?.0) / h
+                }
+            };
+            jac.set_column(k, &col);
         }
         let jt = jac.transpose();
         loop {
@@ -547,11 +708,12 @@ pub fn calibrate(design: &Design, log: &mut dyn FnMut(&str)) -> Result<Calibrate
                 .map(|(a, s)| a + s / scale)
                 .collect();
             match resid(&xn) {
-                Ok((rn, pn, fnew)) if rn.norm() < r.norm() => {
+                Ok((rn, pn, fnew, pk)) if rn.norm() < r.norm() => {
                     x = xn;
                     r = rn;
                     p = pn;
                     f = fnew;
+                    peak = pk;
                     mu = (mu / 3.0).max(1e-9);
                     break;
                 }
@@ -563,6 +725,7 @@ pub fn calibrate(design: &Design, log: &mut dyn FnMut(&str)) -> Result<Calibrate
                             params: p,
                             frequencies: f,
                             iterations: it,
+                            rest_peak: peak,
                         });
                     }
                 }
@@ -573,7 +736,55 @@ pub fn calibrate(design: &Design, log: &mut dyn FnMut(&str)) -> Result<Calibrate
         params: p,
         frequencies: f,
         iterations: it,
+        rest_peak: peak,
     })
+}
+
+/// The trade-off between the at-rest stress limit and the frequency targets: one
+/// calibration per limit (the design's own `[stress]` weight and vehicle), as a markdown
+/// table of the limit, the peak reached, the four frequencies and the worst frequency
+/// error. Each row is an independent, deterministic search from the design's nominal
+/// point: where a limit cannot be met with the frequencies, the search settles on a
+/// compromise whose frequency error is the price of that limit.
+pub fn tradeoff(design: &Design, limits_mpa: &[f64]) -> Result<String> {
+    let base = design
+        .stress
+        .clone()
+        .filter(|_| design.vehicle.is_some())
+        .context("a trade-off study needs the design's [stress] section")?;
+    let mut out = String::new();
+    writeln!(
+        out,
+        "| limit at rest [MPa] | peak at rest [MPa] | frequencies [Hz] | worst frequency error | iterations |"
+    )?;
+    writeln!(out, "|---|---|---|---|---|")?;
+    for &lim in limits_mpa {
+        let mut d = design.clone();
+        d.stress = Some(StressTarget {
+            rest_limit_mpa: lim,
+            ..base.clone()
+        });
+        let cal = calibrate(&d, &mut |_| {})?;
+        let worst = cal
+            .frequencies
+            .iter()
+            .zip(&design.targets.frequencies_hz)
+            .map(|(a, b)| a / b - 1.0)
+            .fold(0.0, |m: f64, e| if e.abs() > m.abs() { e } else { m });
+        writeln!(
+            out,
+            "| {lim:.0} | {:.1} | {} | {:+.1} % | {} |",
+            cal.rest_peak.unwrap_or(f64::NAN) * 1e-6,
+            cal.frequencies
+                .iter()
+                .map(|f| format!("{f:.2}"))
+                .collect::<Vec<_>>()
+                .join(" / "),
+            100.0 * worst,
+            cal.iterations
+        )?;
+    }
+    Ok(out)
 }
 
 /// Per-mode character, for the design note and for steering the calibration: share of
@@ -686,4 +897,26 @@ pub fn compare_fixture(design: &Design, p: &Params, fixture_text: &str, rel: f64
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{from_unknown, to_unknown};
+
+    #[test]
+    fn bounded_sizes_map_inside_their_bounds_and_round_trip() {
+        let (lo, hi) = (Some(0.038), Some(0.050));
+        for x in [-40.0, -3.0, 0.0, 2.5, 40.0] {
+            let d = from_unknown(x, lo, hi);
+            assert!((0.038..=0.050).contains(&d), "{x} -> {d}");
+        }
+        for d in [0.0381, 0.044, 0.0499] {
+            // Round trip to round-off of the logistic map (values well inside the bounds).
+            assert!((from_unknown(to_unknown(d, lo, hi), lo, hi) - d).abs() < 1e-15);
+        }
+        // Unbounded: the logarithm, as the calibration has always used (the committed
+        // fixture's search path depends on it bit for bit).
+        assert_eq!(to_unknown(0.03, None, None), 0.03f64.ln());
+        assert_eq!(from_unknown(0.5, None, None), 0.5f64.exp());
+    }
 }

@@ -24,6 +24,13 @@ struct Cli {
     /// Only print the character of the lowest N modes at the nominal design, then exit.
     #[arg(long)]
     report: Option<usize>,
+    /// With --report: also print the at-rest stresses (needs the design's [stress]).
+    #[arg(long)]
+    stress: bool,
+    /// Trade-off study: calibrate once per at-rest stress limit [MPa] (comma-separated)
+    /// and print a markdown table of the frequencies reached; writes nothing.
+    #[arg(long, value_delimiter = ',')]
+    tradeoff: Vec<f64>,
 }
 
 fn main() -> Result<()> {
@@ -32,11 +39,22 @@ fn main() -> Result<()> {
     if let Some(n) = cli.report {
         let nom = design.nominal();
         let p = chassis_design::Params {
-            masses: design.solve_masses(&nom.diameters, &nom.aspects)?,
+            masses: design.solve_masses(&nom.diameters, &nom.aspects, &nom.walls)?,
             diameters: nom.diameters,
             aspects: nom.aspects,
+            walls: nom.walls,
         };
         print!("{}", chassis_design::mode_report(&design, &p, n)?);
+        if cli.stress {
+            print!(
+                "{}",
+                chassis_design::stress::stress_report(&design, &p, 20)?
+            );
+        }
+        return Ok(());
+    }
+    if !cli.tradeoff.is_empty() {
+        print!("{}", chassis_design::tradeoff(&design, &cli.tradeoff)?);
         return Ok(());
     }
     let cal = calibrate(&design, &mut |s| eprintln!("{s}"))?;
@@ -48,13 +66,25 @@ fn main() -> Result<()> {
             design.targets.frequencies_hz.len() + 2
         )?
     );
-    for ((f, d), a) in design
+    for (((f, d), a), t) in design
         .family
         .iter()
         .zip(&cal.params.diameters)
         .zip(&cal.params.aspects)
+        .zip(&cal.params.walls)
     {
-        eprintln!("  {:<18} D = {:.1} mm aspect {a:.2}", f.name, d * 1e3);
+        eprintln!(
+            "  {:<18} D = {:.1} mm aspect {a:.2} wall {:.2} mm",
+            f.name,
+            d * 1e3,
+            t * 1e3
+        );
+    }
+    if design.stress.is_some() {
+        eprint!(
+            "{}",
+            chassis_design::stress::stress_report(&design, &cal.params, 12)?
+        );
     }
     for (f, m) in design.equipment.iter().zip(&cal.params.masses) {
         eprintln!("  {:<18} {:8.2} kg", f.name, m);
@@ -109,12 +139,17 @@ fn main() -> Result<()> {
     for (f, m) in design.equipment.iter().zip(&cal.params.masses) {
         eprintln!("  {:<18} {:8.2} kg (nominal {:.1})", f.name, m, f.mass);
     }
-    for (f, d) in design.family.iter().zip(&cal.params.diameters) {
+    for ((f, d), t) in design
+        .family
+        .iter()
+        .zip(&cal.params.diameters)
+        .zip(&cal.params.walls)
+    {
         eprintln!(
             "  {:<18} D = {:.1} mm, t = {:.2} mm",
             f.name,
             d * 1e3,
-            d * f.wall_ratio * 1e3
+            t * 1e3
         );
     }
     Ok(())

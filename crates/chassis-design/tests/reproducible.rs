@@ -23,10 +23,13 @@ fn mass_solve_meets_the_mass_targets_exactly() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let design = Design::from_file(&root.join("fixtures/design/dune-buggy-design.toml")).unwrap();
     let nom = design.nominal();
-    let masses = design.solve_masses(&nom.diameters, &nom.aspects).unwrap();
+    let masses = design
+        .solve_masses(&nom.diameters, &nom.aspects, &nom.walls)
+        .unwrap();
     let p = chassis_design::Params {
         diameters: nom.diameters,
         aspects: nom.aspects,
+        walls: nom.walls,
         masses,
     };
     let mp = flexvd_fem::massprops::mass_properties(&design.chassis(&p).unwrap().mesh);
@@ -44,4 +47,43 @@ fn mass_solve_meets_the_mass_targets_exactly() {
         );
     }
     assert!(mp.inertia_cm[0][1].abs() < 1e-5);
+}
+
+/// The stress objective works and costs frequency accuracy on today's topology (issue 15,
+/// docs/chassis-design.md "Stress objective"): asking for at most 150 MPa at rest, the
+/// search brings the at-rest peak (full static FE solution) from 293 MPa to below the
+/// limit, and the frequency error it has to accept for that grows past the 3 % bar.
+#[test]
+fn a_stress_limit_lowers_the_rest_peak_at_a_price_in_frequency() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut design =
+        Design::from_file(&root.join("fixtures/design/dune-buggy-design.toml")).unwrap();
+    let vehicle = root.join("fixtures/dune-buggy-vehicle.toml");
+    design.vehicle = Some(
+        flexvd_vehicle::vehicle::parse(&std::fs::read_to_string(&vehicle).unwrap(), "vehicle")
+            .unwrap(),
+    );
+    design.stress = Some(chassis_design::StressTarget {
+        vehicle: vehicle.display().to_string(),
+        rest_limit_mpa: 150.0,
+        weight: 1.0,
+    });
+    let cal = calibrate(&design, &mut |_| {}).unwrap();
+    let peak = cal.rest_peak.unwrap();
+    // The soft maximum the search drives to the limit overestimates the peak, so the peak
+    // ends below the limit (138.5 MPa when this was written).
+    assert!(peak < 150e6 && peak > 100e6, "peak {peak}");
+    let worst = cal
+        .frequencies
+        .iter()
+        .zip(&design.targets.frequencies_hz)
+        .map(|(a, b)| (a / b - 1.0).abs())
+        .fold(0.0, f64::max);
+    // Today's topology cannot hold both: the frequencies miss by more than the 3 % the
+    // stress-free calibration meets (8.8 % when written).
+    assert!(worst > 0.03 && worst < 0.2, "worst frequency error {worst}");
+    // And the peak is the full static solution's: re-evaluated independently here.
+    let (_, vm) = design.evaluate(&cal.params, 4, true).unwrap();
+    let again = vm.unwrap().into_iter().fold(0.0, f64::max);
+    assert_eq!(again, peak);
 }

@@ -48,3 +48,23 @@ pub fn stress_modes(mesh: &Mesh, b: &Mat<f64>) -> StressModes {
         data,
     }
 }
+
+/// Largest von Mises stress of every element for the nodal field `u` (both ends, every
+/// fibre point of flexvd-stress's section model) [Pa]: the direct (non-modal) recovery,
+/// used for full static solutions (the at-rest check, the chassis calibration).
+pub fn element_max_von_mises(
+    mesh: &Mesh,
+    u: impl Fn(usize) -> f64 + Copy,
+) -> Result<Vec<f64>, flexvd_stress::StressError> {
+    let mut pts = Vec::new();
+    (0..mesh.elements.len())
+        .map(|e| {
+            pts.clear();
+            let sec = &mesh.sections[mesh.elements[e].section];
+            for sf in element_section_forces(mesh, e, u) {
+                flexvd_stress::fibre_stresses(sec, &sf, &mut pts)?;
+            }
+            Ok(pts.iter().map(|p| p.von_mises).fold(0.0, f64::max))
+        })
+        .collect()
+}

@@ -7,11 +7,10 @@
 use faer::Mat;
 use flexvd_fem::assembly::rigid_modes;
 use flexvd_fem::attachment::inertia_relief_solve;
-use flexvd_fem::stress_modes::element_section_forces;
+use flexvd_fem::stress_modes::element_max_von_mises;
 use flexvd_fem::{Chassis, PrepSettings, Prepared, prepare};
 use flexvd_stress::StressRecovery;
-use flexvd_stress::fibre::fibre_stresses;
-use flexvd_vehicle::vehicle::statics::{chassis_shares, spring_compression};
+use flexvd_vehicle::vehicle::statics::chassis_rest_loads;
 use nalgebra::Vector3;
 use std::path::Path;
 
@@ -26,61 +25,34 @@ const LOAD_SETS: [&str; 8] = [
     "spring_rear_right",
 ];
 
-/// Nodal forces and moments the four trailing arms and springs put on the chassis at rest
-/// (the vehicle build's static split, flexvd_vehicle::vehicle::statics): per wheel the
-/// spring's compression C along its line at the tower node, and at the pivot the arm's
-/// reaction (force `share y - C n`, moment about the pivot of the wheel load and the spring
-/// force; its component along the hinge axis vanishes by the choice of C).
+/// The vehicle's at-rest loads on the chassis (flexvd_vehicle::vehicle::statics), as a
+/// one-column matrix; checked here: they balance (sum = chassis weight upward) and carry
+/// no moment along any hinge axis.
 fn static_loads(prep: &Prepared) -> Mat<f64> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/dune-buggy-vehicle.toml");
     let desc = flexvd_vehicle::vehicle::load_file(&root).unwrap();
     let mesh = &prep.chassis.mesh;
-    let g = Vector3::from(desc.gravity).norm();
     let origin = Vector3::from(prep.file.body_origin);
-    let centres: Vec<Vector3<f64>> = desc
-        .wheels
-        .iter()
-        .map(|w| Vector3::from(w.centre))
-        .collect();
-    let front: Vec<bool> = desc.wheels.iter().map(|w| w.axle == "front").collect();
-    let shares = chassis_shares(prep.file.invariants.mass * g, origin, &centres, &front);
-    let mut f = Mat::zeros(mesh.dof(), 1);
-    let node = |set: &str| mesh.node_set(set).unwrap().nodes[0];
-    for (i, w) in desc.wheels.iter().enumerate() {
-        let pn = node(&w.pivot);
-        let sn = node(&w.spring.chassis_node);
-        let pivot = Vector3::from(mesh.nodes[pn].position);
-        let top = Vector3::from(mesh.nodes[sn].position);
-        let bottom = Vector3::from(w.spring.arm_point);
+    let mass = prep.file.invariants.mass;
+    let v = chassis_rest_loads(&desc, mesh, origin, mass).unwrap();
+    let weight = mass * Vector3::from(desc.gravity).norm();
+    let sum_y: f64 = (0..mesh.nodes.len()).map(|i| v[6 * i + 1]).sum();
+    // Exact statics: equal to round-off of a few products of O(1e4) N values.
+    assert!(
+        (sum_y - weight).abs() < 1e-9 * weight,
+        "{sum_y} vs {weight}"
+    );
+    for w in &desc.wheels {
+        let pn = mesh.node_set(&w.pivot).unwrap().nodes[0];
+        let m = Vector3::new(v[6 * pn + 3], v[6 * pn + 4], v[6 * pn + 5]);
         let axis = Vector3::from(w.axis).normalize();
-        let c = spring_compression(shares[i], centres[i], pivot, axis, bottom, top);
-        let n = (top - bottom).normalize();
-        let up = Vector3::new(0.0, shares[i], 0.0);
-        let force_pivot = up - c * n;
-        let moment_pivot = (centres[i] - pivot).cross(&up) - (bottom - pivot).cross(&(c * n));
-        assert!(moment_pivot.dot(&axis).abs() < 1e-9 * moment_pivot.norm().max(1.0));
-        for d in 0..3 {
-            f[(6 * sn + d, 0)] += c * n[d];
-            f[(6 * pn + d, 0)] += force_pivot[d];
-            f[(6 * pn + 3 + d, 0)] += moment_pivot[d];
-        }
+        assert!(m.dot(&axis).abs() < 1e-9 * m.norm().max(1.0));
     }
-    f
+    Mat::from_fn(mesh.dof(), 1, |i, _| v[i])
 }
 
-/// Largest von Mises stress of every element (both ends, all fibre points).
 fn element_von_mises(mesh: &flexvd_files::Mesh, u: impl Fn(usize) -> f64 + Copy) -> Vec<f64> {
-    let mut pts = Vec::new();
-    (0..mesh.elements.len())
-        .map(|e| {
-            pts.clear();
-            let sec = &mesh.sections[mesh.elements[e].section];
-            for sf in element_section_forces(mesh, e, u) {
-                fibre_stresses(sec, &sf, &mut pts).unwrap();
-            }
-            pts.iter().map(|p| p.von_mises).fold(0.0, f64::max)
-        })
-        .collect()
+    element_max_von_mises(mesh, u).unwrap()
 }
 
 fn modal_von_mises(prep: &Prepared, modes: usize, f: &Mat<f64>) -> Vec<f64> {

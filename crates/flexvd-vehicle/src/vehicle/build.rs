@@ -6,7 +6,7 @@
 //! springs there see the nodal deformation (paper eqns 15-19).
 
 use super::VehicleDescription;
-use super::statics::{chassis_shares, spring_compression};
+use super::statics::{self, spring_compression};
 use crate::chassis_points::ChassisPoint;
 use crate::flexible::FlexibleBody;
 use crate::road::Road;
@@ -229,8 +229,7 @@ pub fn build(
         .iter()
         .map(|w| Vector3::from(w.centre))
         .collect();
-    let front: Vec<bool> = desc.wheels.iter().map(|w| w.axle == "front").collect();
-    let shares = chassis_shares(modes.invariants.mass * g.norm(), origin, &centres, &front);
+    let shares = statics::vehicle_shares(desc, modes.invariants.mass, origin);
 
     let mut wheels = vec![];
     let mut static_tire_deflection = vec![];

@@ -76,6 +76,70 @@ pub fn spring_compression(
     -load_moment / unit_moment
 }
 
+/// [`chassis_shares`] for a vehicle description: each wheel's share of the chassis weight
+/// [N] (the description's wheels, axles and gravity).
+pub fn vehicle_shares(
+    desc: &super::VehicleDescription,
+    chassis_mass: f64,
+    chassis_com: Vector3<f64>,
+) -> Vec<f64> {
+    let g = Vector3::from(desc.gravity).norm();
+    let centres: Vec<Vector3<f64>> = desc
+        .wheels
+        .iter()
+        .map(|w| Vector3::from(w.centre))
+        .collect();
+    let front: Vec<bool> = desc.wheels.iter().map(|w| w.axle == "front").collect();
+    chassis_shares(chassis_mass * g, chassis_com, &centres, &front)
+}
+
+/// Nodal forces and moments (6 per node, the mesh's DOF order) that the trailing arms and
+/// springs put on the chassis at rest, by the static split above: per wheel the spring's
+/// compression C along its line at the tower node, and at the pivot the arm's reaction
+/// (force `share y - C n`; moment about the pivot of the wheel load and the spring force,
+/// whose component along the hinge axis vanishes by the choice of C). The loads sum to the
+/// chassis weight upward; with inertia relief (gravity as the rigid-body acceleration that
+/// balances them) they are the chassis's load case at rest. Used by the stress checks and
+/// by the chassis calibration's stress objective.
+pub fn chassis_rest_loads(
+    desc: &super::VehicleDescription,
+    mesh: &flexvd_files::Mesh,
+    chassis_com: Vector3<f64>,
+    chassis_mass: f64,
+) -> Result<Vec<f64>, String> {
+    let shares = vehicle_shares(desc, chassis_mass, chassis_com);
+    let centres: Vec<Vector3<f64>> = desc
+        .wheels
+        .iter()
+        .map(|w| Vector3::from(w.centre))
+        .collect();
+    let mut f = vec![0.0; mesh.dof()];
+    let node = |set: &str| {
+        mesh.node_set(set)
+            .and_then(|s| s.nodes.first().copied())
+            .ok_or_else(|| format!("the chassis has no node set '{set}' (named by the vehicle)"))
+    };
+    for (i, w) in desc.wheels.iter().enumerate() {
+        let pn = node(&w.pivot)?;
+        let sn = node(&w.spring.chassis_node)?;
+        let pivot = Vector3::from(mesh.nodes[pn].position);
+        let top = Vector3::from(mesh.nodes[sn].position);
+        let bottom = Vector3::from(w.spring.arm_point);
+        let axis = Vector3::from(w.axis).normalize();
+        let c = spring_compression(shares[i], centres[i], pivot, axis, bottom, top);
+        let n = (top - bottom).normalize();
+        let up = Vector3::new(0.0, shares[i], 0.0);
+        let force_pivot = up - c * n;
+        let moment_pivot = (centres[i] - pivot).cross(&up) - (bottom - pivot).cross(&(c * n));
+        for d in 0..3 {
+            f[6 * sn + d] += c * n[d];
+            f[6 * pn + d] += force_pivot[d];
+            f[6 * pn + 3 + d] += moment_pivot[d];
+        }
+    }
+    Ok(f)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
