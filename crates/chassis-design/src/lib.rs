@@ -19,6 +19,9 @@ pub mod stress;
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Design {
+    /// The fixture's `description` (default: the paper-calibrated chassis's).
+    #[serde(default)]
+    pub description: Option<String>,
     pub frame: Frame,
     pub node: Vec<DNode>,
     pub element: Vec<DElement>,
@@ -48,6 +51,13 @@ pub struct StressTarget {
     /// ln(f / f*) residuals (weight 1 each).
     #[serde(default = "one")]
     pub weight: f64,
+    /// Power of the soft maximum (stress::soft_max; default 16).
+    #[serde(default = "soft_power")]
+    pub soft_max_power: i32,
+}
+
+fn soft_power() -> i32 {
+    stress::SOFT_MAX_POWER
 }
 
 fn one() -> f64 {
@@ -141,6 +151,22 @@ pub struct Targets {
     pub center_of_mass: [f64; 3],
     pub inertia: [f64; 3],
     pub frequencies_hz: Vec<f64>,
+    /// Largest accepted relative frequency error of the calibrated design (default 0.03,
+    /// the paper-matching bar). A design that trades frequency accuracy for stress states
+    /// its own, with the reason beside it.
+    #[serde(default = "three_percent")]
+    pub frequency_tolerance: f64,
+    /// Iteration cap of the search (default [`MAX_ITERATIONS`]).
+    #[serde(default = "max_iterations")]
+    pub max_iterations: usize,
+}
+
+fn max_iterations() -> usize {
+    MAX_ITERATIONS
+}
+
+fn three_percent() -> f64 {
+    0.03
 }
 
 /// The free parameters of one design point.
@@ -261,10 +287,10 @@ impl Design {
         let mut s = String::new();
         s.push_str(header);
         writeln!(s, "name = \"dune-buggy\"")?;
-        writeln!(
-            s,
-            "description = \"Tubular steel chassis of the Agrawal & Shabana (1986) dune buggy: 51 nodes, 91 beam elements, calibrated to Table 1 and Sec. 9\""
-        )?;
+        let description = self.description.as_deref().unwrap_or(
+            "Tubular steel chassis of the Agrawal & Shabana (1986) dune buggy: 51 nodes, 91 beam elements, calibrated to Table 1 and Sec. 9",
+        );
+        writeln!(s, "description = \"{description}\"")?;
         writeln!(
             s,
             "\n# Top-level arrays first: in TOML, keys after a [table] header belong to that table.\n# Node positions [m] in the chassis input frame (X back, Y up, Z left; see docs/chassis-format.md)."
@@ -650,7 +676,7 @@ pub fn calibrate(design: &Design, log: &mut dyn FnMut(&str)) -> Result<Calibrate
         let mut peak = None;
         if let (Some(st), Some(vm)) = (&stress, &vm) {
             peak = Some(vm.iter().copied().fold(0.0, f64::max));
-            let soft = stress::soft_max(vm);
+            let soft = stress::soft_max(vm, st.soft_max_power);
             r[nf + 1] = st.weight * (soft / (st.rest_limit_mpa * 1e6)).ln().max(0.0);
         }
         for k in 0..x.len() {
@@ -662,7 +688,7 @@ pub fn calibrate(design: &Design, log: &mut dyn FnMut(&str)) -> Result<Calibrate
     let (mut r, mut p, mut f, mut peak) = resid(&x)?;
     let mut mu = 1e-2;
     let mut it = 0;
-    while it < MAX_ITERATIONS {
+    while it < design.targets.max_iterations {
         it += 1;
         let worst = (0..nf).map(|i| r[i].abs()).fold(0.0, f64::max);
         log(&format!(

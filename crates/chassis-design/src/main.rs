@@ -95,10 +95,12 @@ fn main() -> Result<()> {
         .zip(&design.targets.frequencies_hz)
         .map(|(a, b)| (a / b - 1.0).abs())
         .fold(0.0, f64::max);
-    if off > 0.03 {
+    let tol = design.targets.frequency_tolerance;
+    if off > tol {
         bail!(
-            "calibration missed the frequency targets by up to {:.1} % (limit 3 %)",
-            off * 100.0
+            "calibration missed the frequency targets by up to {:.1} % (targets.frequency_tolerance {:.1} %)",
+            off * 100.0,
+            tol * 100.0
         );
     }
     let header = format!(
@@ -117,6 +119,14 @@ fn main() -> Result<()> {
             .collect::<Vec<_>>()
             .join(", "),
     );
+    let header = match cal.rest_peak {
+        Some(p) => format!(
+            "{}# Peak von Mises at rest (full static solution) [MPa]: {:.1}\n\n",
+            header.trim_end_matches('\n').to_string() + "\n",
+            p * 1e-6
+        ),
+        None => header,
+    };
     let text = design.chassis_toml(&cal.params, &header)?;
     if cli.check {
         let old = std::fs::read_to_string(&cli.out)?;

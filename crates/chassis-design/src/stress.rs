@@ -31,21 +31,24 @@ pub fn rest_von_mises(prep: &Prepared, vehicle: &VehicleDescription) -> Result<V
     element_max_von_mises(mesh, |i| u[(i, 0)]).map_err(|e| anyhow!("at-rest stresses: {e}"))
 }
 
+/// The default power of [`soft_max`].
+pub const SOFT_MAX_POWER: i32 = 16;
+
 /// A smooth upper estimate of the largest entry: the p-norm (p = 16 overestimates the
 /// maximum of n values by at most n^(1/16), 1.33 for the 91 elements, and much less when
-/// one element dominates). Smooth, so that the Levenberg-Marquardt Jacobian by forward
-/// differences sees which elements to relieve, not only the current worst one.
-pub fn soft_max(v: &[f64]) -> f64 {
+/// one element dominates; a higher p is closer to the maximum and less smooth). Smooth, so
+/// that the Levenberg-Marquardt Jacobian by forward differences sees which elements to
+/// relieve, not only the current worst one.
+pub fn soft_max(v: &[f64], p: i32) -> f64 {
     let m = v.iter().copied().fold(0.0, f64::max);
     if m == 0.0 {
         return 0.0;
     }
-    const P: i32 = 16;
     m * v
         .iter()
-        .map(|x| (x / m).powi(P))
+        .map(|x| (x / m).powi(p))
         .sum::<f64>()
-        .powf(1.0 / P as f64)
+        .powf(1.0 / p as f64)
 }
 
 /// The at-rest stress table of a design point: the `top` most stressed elements (with
@@ -101,13 +104,16 @@ mod tests {
     fn soft_max_bounds_the_maximum_from_above_by_at_most_n_to_the_sixteenth() {
         // Closed form: for n equal values the p-norm is n^(1/p) times the value.
         let v = vec![3.0; 91];
-        let s = soft_max(&v);
+        let s = soft_max(&v, 16);
         assert!((s / 3.0 - 91f64.powf(1.0 / 16.0)).abs() < 1e-12, "{s}");
         // One dominant value: the others add almost nothing ((1/2)^16 each).
         let mut w = vec![1.0; 91];
         w[7] = 2.0;
-        let s = soft_max(&w);
+        let s = soft_max(&w, 16);
         assert!(s >= 2.0 && s < 2.0 * (1.0 + 90.0 * 0.5f64.powi(16)).powf(1.0 / 16.0) + 1e-12);
-        assert_eq!(soft_max(&[0.0, 0.0]), 0.0);
+        assert_eq!(soft_max(&[0.0, 0.0], 16), 0.0);
+        // A higher power is closer to the maximum (and never below it).
+        let s32 = soft_max(&v, 32);
+        assert!((3.0..soft_max(&v, 16)).contains(&s32));
     }
 }

@@ -4,24 +4,70 @@
 use chassis_design::{Design, calibrate, compare_fixture};
 use std::path::Path;
 
-#[test]
-fn fixture_is_reproduced_by_the_calibration() {
+/// Calibrates `design` and checks the result against `fixture` (both relative to the
+/// repository root).
+fn reproduces(design: &str, fixture: &str) -> chassis_design::Calibrated {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let design = Design::from_file(&root.join("fixtures/design/dune-buggy-design.toml")).unwrap();
+    let design = Design::from_file(&root.join(design)).unwrap();
     let cal = calibrate(&design, &mut |_| {}).unwrap();
-    let fixture = std::fs::read_to_string(root.join("fixtures/dune-buggy-chassis.toml")).unwrap();
+    let text = std::fs::read_to_string(root.join(fixture)).unwrap();
     // 1e-8: the fixture prints 9 decimals and the (sequential) search is deterministic.
-    compare_fixture(&design, &cal.params, &fixture, 1e-8).unwrap();
+    compare_fixture(&design, &cal.params, &text, 1e-8).unwrap();
     // And the calibration met its own frequency bar (3 %, the issue's).
     for (f, t) in cal.frequencies.iter().zip(&design.targets.frequencies_hz) {
         assert!((f / t - 1.0).abs() < 0.03, "{f} vs {t}");
     }
+    cal
+}
+
+/// The credible chassis (issue 15): reproduced, four frequencies within 3 %, and at most
+/// 50 MPa at rest by the full static solution (47.4 MPa when calibrated).
+#[test]
+fn credible_fixture_is_reproduced_by_the_calibration_and_meets_the_stress_limit() {
+    let cal = reproduces(
+        "fixtures/design/dune-buggy-design-credible.toml",
+        "fixtures/dune-buggy-chassis-credible.toml",
+    );
+    let peak = cal.rest_peak.expect("the design has a [stress] section");
+    assert!(peak <= 50e6, "peak at rest {:.1} MPa", peak * 1e-6);
+    // Tube sizes inside the bounds the design states (the logistic map keeps them there).
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let design =
+        Design::from_file(&root.join("fixtures/design/dune-buggy-design-credible.toml")).unwrap();
+    for (i, f) in design.family.iter().enumerate() {
+        let (d, t) = (cal.params.diameters[i], cal.params.walls[i]);
+        assert!(
+            f.min_diameter.is_some_and(|lo| d >= lo) && f.max_diameter.is_some_and(|hi| d <= hi),
+            "{} D = {d}",
+            f.name
+        );
+        assert!(
+            f.min_wall.is_some_and(|lo| t >= lo) && f.max_wall.is_some_and(|hi| t <= hi),
+            "{} t = {t}",
+            f.name
+        );
+    }
+}
+
+/// The embedded chassis (the thin-tube reconstruction) is what its design gives.
+#[test]
+fn embedded_fixture_is_reproduced_by_the_calibration() {
+    reproduces(
+        "fixtures/design/dune-buggy-design.toml",
+        "fixtures/dune-buggy-chassis.toml",
+    );
 }
 
 #[test]
 fn mass_solve_meets_the_mass_targets_exactly() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let design = Design::from_file(&root.join("fixtures/design/dune-buggy-design.toml")).unwrap();
+    for name in ["dune-buggy-design.toml", "dune-buggy-design-credible.toml"] {
+        mass_solve_meets_the_targets(&root.join("fixtures/design").join(name));
+    }
+}
+
+fn mass_solve_meets_the_targets(path: &Path) {
+    let design = Design::from_file(path).unwrap();
     let nom = design.nominal();
     let masses = design
         .solve_masses(&nom.diameters, &nom.aspects, &nom.walls)
@@ -49,8 +95,8 @@ fn mass_solve_meets_the_mass_targets_exactly() {
     assert!(mp.inertia_cm[0][1].abs() < 1e-5);
 }
 
-/// The stress objective works and costs frequency accuracy on today's topology (issue 15,
-/// docs/chassis-design.md "Stress objective"): asking for at most 150 MPa at rest, the
+/// The stress objective works and costs frequency accuracy on the thin-tube topology
+/// (issue 15, docs/chassis-design.md "Stress objective"): asking for at most 150 MPa at rest, the
 /// search brings the at-rest peak (full static FE solution) from 293 MPa to below the
 /// limit, and the frequency error it has to accept for that grows past the 3 % bar.
 #[test]
@@ -67,6 +113,7 @@ fn a_stress_limit_lowers_the_rest_peak_at_a_price_in_frequency() {
         vehicle: vehicle.display().to_string(),
         rest_limit_mpa: 150.0,
         weight: 1.0,
+        soft_max_power: 16,
     });
     let cal = calibrate(&design, &mut |_| {}).unwrap();
     let peak = cal.rest_peak.unwrap();

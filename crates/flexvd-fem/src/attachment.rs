@@ -169,30 +169,40 @@ pub fn enrich(
     let p = psi.ncols();
     let mut mphi = Mat::zeros(n, phi.ncols());
     spmm(ms, phi.as_ref(), mphi.as_mut());
+    // Two passes of (project out phi twice, then M-orthonormalize by the Gram matrix's
+    // eigen-decomposition, SVQB): one pass leaves an M-orthonormality error of about eps
+    // times the Gram matrix's condition number, and its scaling by 1/sqrt(s) amplifies the
+    // round-off left along phi; the second pass starts from a well-conditioned set and
+    // brings both back to round-off (the redesigned chassis, whose tubes span a wider
+    // stiffness range, needs it: 2.5e-9 after one pass, see tests/attachment.rs).
     let mut w = psi.clone();
-    for _ in 0..2 {
-        let c = mphi.transpose() * &w;
-        w -= phi * &c;
+    for _pass in 0..2 {
+        for _ in 0..2 {
+            let c = mphi.transpose() * &w;
+            w -= phi * &c;
+        }
+        let cols = w.ncols();
+        let mut mw = Mat::zeros(n, cols);
+        spmm(ms, w.as_ref(), mw.as_mut());
+        let g = w.transpose() * &mw;
+        let g = Mat::from_fn(cols, cols, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
+        let ge = g
+            .self_adjoint_eigen(Side::Lower)
+            .expect("symmetric eigendecomposition of a small Gram matrix");
+        let smax = (0..cols).map(|i| ge.S()[i]).fold(0.0, f64::max);
+        // Directions with M-norm below 1e-10 of the largest (relative eigenvalue 1e-20) are
+        // dependent on the others or on the free-free modes: dropped, counted.
+        let keep: Vec<usize> = (0..cols).filter(|&i| ge.S()[i] > 1e-20 * smax).collect();
+        let scale = Mat::from_fn(cols, keep.len(), |r, c| {
+            ge.U()[(r, keep[c])] / ge.S()[keep[c]].sqrt()
+        });
+        w = &w * &scale;
     }
-    let mut mw = Mat::zeros(n, p);
-    spmm(ms, w.as_ref(), mw.as_mut());
-    let g = w.transpose() * &mw;
-    let g = Mat::from_fn(p, p, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
-    let ge = g
-        .self_adjoint_eigen(Side::Lower)
-        .expect("symmetric eigendecomposition of a small Gram matrix");
-    let smax = (0..p).map(|i| ge.S()[i]).fold(0.0, f64::max);
-    // Directions with M-norm below 1e-10 of the largest (relative eigenvalue 1e-20) are
-    // dependent on the others or on the free-free modes: dropped, counted.
-    let keep: Vec<usize> = (0..p).filter(|&i| ge.S()[i] > 1e-20 * smax).collect();
-    let scale = Mat::from_fn(p, keep.len(), |r, c| {
-        ge.U()[(r, keep[c])] / ge.S()[keep[c]].sqrt()
-    });
-    let z = &w * &scale;
-    let mut kz = Mat::zeros(n, keep.len());
+    let z = w;
+    let q = z.ncols();
+    let mut kz = Mat::zeros(n, q);
     spmm(ks, z.as_ref(), kz.as_mut());
     let kr = z.transpose() * &kz;
-    let q = keep.len();
     let kr = Mat::from_fn(q, q, |i, j| 0.5 * (kr[(i, j)] + kr[(j, i)]));
     let e = kr
         .self_adjoint_eigen(Side::Lower)

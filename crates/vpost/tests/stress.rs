@@ -117,18 +117,7 @@ fn stresses(log: &str, method: &str, out: &str) -> (BTreeMap<u32, f64>, String) 
             out,
         ],
     );
-    let csv = std::fs::read_to_string(dir.join(out).join("stress-maxima.csv")).unwrap();
-    let mut lines = csv.lines();
-    assert_eq!(
-        lines.next(),
-        Some("element_id,section,max_von_mises_mpa,time_s,end,fibre_point")
-    );
-    let maxima = lines
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            (f[0].parse().unwrap(), f[2].parse().unwrap())
-        })
-        .collect::<BTreeMap<u32, f64>>();
+    let maxima = maxima_csv(&dir.join(out).join("stress-maxima.csv"));
     assert_eq!(maxima.len(), 91);
     let table = std::fs::read_to_string(dir.join(out).join("stress-hot-spots.md")).unwrap();
     (maxima, table)
@@ -205,6 +194,96 @@ fn at_rest_mode_acceleration_equals_the_enriched_static_solution() {
     // worst element, 0.7 % at the peak.
     assert!(d[d.len() - 1] < 0.05);
     assert!((peak(&ma) - peak(&m52)).abs() < 0.015 * peak(&m52));
+}
+
+/// Per-element maxima [MPa] from a `stress-maxima.csv` (its header checked).
+fn maxima_csv(path: &Path) -> BTreeMap<u32, f64> {
+    let csv = std::fs::read_to_string(path).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("element_id,section,max_von_mises_mpa,time_s,end,fibre_point")
+    );
+    lines
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[0].parse().unwrap(), f[2].parse().unwrap())
+        })
+        .collect()
+}
+
+/// Issue 15: the credible chassis (fixtures/dune-buggy-chassis-credible.toml) stays below
+/// its limits. At rest (the enriched basis, which reproduces the full static solution) at
+/// most 50 MPa; over the paper's bump run (the paper vehicle on that chassis, four modes
+/// with mode acceleration, as README runs the stresses) at most 150 MPa.
+#[test]
+fn credible_chassis_stays_below_its_stress_limits_at_rest_and_over_the_bump() {
+    let dir = tempfile::tempdir().unwrap().keep();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures");
+    let chassis = root.join("dune-buggy-chassis-credible.toml");
+    let text = std::fs::read_to_string(root.join("dune-buggy-vehicle.toml")).unwrap();
+    assert!(text.contains("input = \"embedded\""));
+    let text = text
+        .replace(
+            "input = \"embedded\"",
+            &format!("input = \"{}\"", chassis.display()),
+        )
+        .replace(
+            "modes_file = \"out/dune-buggy.modes\"",
+            "modes_file = \"cred.modes\"",
+        );
+    std::fs::write(dir.join("cred.toml"), text).unwrap();
+    let c = chassis.display().to_string();
+    ok(
+        &dir,
+        "fe-prep",
+        &[
+            "-q",
+            "--chassis",
+            &c,
+            "--attachment-modes",
+            "loads",
+            "--out",
+            "cred.modes",
+        ],
+    );
+    let v = ["-q", "--vehicle", "cred.toml", "--modes"];
+    ok(&dir, "vdyn", &[&v[..], &["4", "-o", "bump.mcap"]].concat());
+    ok(
+        &dir,
+        "vdyn",
+        &[&v[..], &["52", "--t-end", "0.02", "-o", "rest.mcap"]].concat(),
+    );
+    let mut peaks = vec![];
+    for (log, method) in [("rest.mcap", "displacement"), ("bump.mcap", "auto")] {
+        let out = format!("s-{log}");
+        ok(
+            &dir,
+            "vpost",
+            &[
+                "-q",
+                "--stress",
+                "--stress-method",
+                method,
+                "--modes-file",
+                "cred.modes",
+                "--log",
+                log,
+                "-o",
+                &out,
+            ],
+        );
+        let m = maxima_csv(&dir.join(&out).join("stress-maxima.csv"));
+        assert_eq!(m.len(), 91);
+        peaks.push(peak(&m));
+    }
+    let (rest, bump) = (peaks[0], peaks[1]);
+    println!("credible chassis: peak at rest {rest:.2} MPa, over the paper bump {bump:.2} MPa");
+    assert!(rest <= 50.0, "at rest {rest:.2} MPa");
+    assert!(bump <= 150.0, "over the bump {bump:.2} MPa");
+    // Not trivially low either: the calibration drives the at-rest peak to its limit
+    // (47.4 MPa by the full static solution), and the bump nearly triples it.
+    assert!(rest > 40.0 && bump > 2.0 * rest, "{rest} {bump}");
 }
 
 #[test]
