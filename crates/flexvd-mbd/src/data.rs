@@ -40,6 +40,13 @@ pub struct Data {
     pub(crate) factor_valid: bool,
     pub(crate) rhs_c: Vec<f64>,
     pub(crate) scratch: Vec<f64>,
+    /// `qdot` as the projection found it (n_q): `projection`.
+    pub(crate) qdot_saved: DVector<f64>,
+    /// `[q; qdot]` (2 n_q) at which the projection left the joints' markers and `joints`
+    /// evaluated, valid while `joints_at_valid` (cleared by every stage that writes them):
+    /// `forward` at that very state skips recomputing them (the same numbers).
+    pub(crate) joints_at: Vec<f64>,
+    pub(crate) joints_at_valid: bool,
 }
 
 impl Data {
@@ -92,8 +99,29 @@ impl Data {
             factor_valid: false,
             rhs_c: vec![0.0; model.n_c],
             scratch: vec![0.0; model.max_body_coords().max(model.n_c)],
+            qdot_saved: DVector::zeros(model.n_q),
+            joints_at: vec![0.0; 2 * model.n_q],
+            joints_at_valid: false,
         };
         data.t = 0.0;
         data
+    }
+
+    /// Record that the joints' markers and `joints` now hold the current state's values.
+    pub(crate) fn mark_joints_evaluated(&mut self) {
+        let n = self.q.len();
+        self.joints_at[..n].copy_from_slice(self.q.as_slice());
+        self.joints_at[n..].copy_from_slice(self.qdot.as_slice());
+        self.joints_at_valid = true;
+    }
+
+    /// The joints' markers and `joints` hold the current state's values (bit for bit the
+    /// state the projection left them at).
+    pub(crate) fn joints_evaluated(&self) -> bool {
+        let n = self.q.len();
+        let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+        self.joints_at_valid
+            && same(&self.joints_at[..n], self.q.as_slice())
+            && same(&self.joints_at[n..], self.qdot.as_slice())
     }
 }

@@ -27,6 +27,7 @@ pub const SINGULAR_PIVOT: f64 = 1e-12;
 
 /// Stage 1: marker kinematics at `data.q`, `data.qdot` (axes only where a joint needs them).
 pub fn kinematics(model: &Model, data: &mut Data) {
+    data.joints_at_valid = false;
     for k in 0..model.markers.len() {
         marker_kinematics(model, data, k, model.joint_marker[k]);
     }
@@ -35,9 +36,20 @@ pub fn kinematics(model: &Model, data: &mut Data) {
 /// Stage 1 for the joints' markers only: all that the constraints need (projection).
 /// The other markers keep their previous state.
 pub fn joint_kinematics(model: &Model, data: &mut Data) {
+    data.joints_at_valid = false;
     for k in 0..model.markers.len() {
         if model.joint_marker[k] {
             marker_kinematics(model, data, k, true);
+        }
+    }
+}
+
+/// Stage 1 for the markers no joint uses (points only): with [`joint_kinematics`], all of
+/// [`kinematics`].
+fn force_marker_kinematics(model: &Model, data: &mut Data) {
+    for k in 0..model.markers.len() {
+        if !model.joint_marker[k] {
+            marker_kinematics(model, data, k, false);
         }
     }
 }
@@ -61,6 +73,7 @@ fn marker_kinematics(model: &Model, data: &mut Data, k: usize, axes: bool) {
 
 /// Stage 2: joint constraint values, rates, Jacobian blocks and `gamma`.
 pub fn constraints(model: &Model, data: &mut Data) {
+    data.joints_at_valid = false;
     for (k, j) in model.joints.iter().enumerate() {
         joint::evaluate(
             j.kind,
@@ -127,8 +140,14 @@ pub fn forward(
     baumgarte: Option<(f64, f64)>,
 ) -> Result<(), Failure> {
     data.factor_valid = false;
-    kinematics(model, data);
-    constraints(model, data);
+    if data.joints_evaluated() {
+        // Right after a projection at this state (the Adams step's final evaluation, an
+        // output sample): the joints' stages are done, the same numbers bit for bit.
+        force_marker_kinematics(model, data);
+    } else {
+        kinematics(model, data);
+        constraints(model, data);
+    }
     assemble_forces(model, data)?;
     let Data {
         q,

@@ -10,7 +10,7 @@ use crate::force::ForceInput;
 use crate::integrator::adams::{Adams, AdamsSettings};
 use crate::integrator::{Stats, StepInfo, reference};
 use crate::model::Model;
-use crate::projection::project;
+use crate::projection::{project, project_detailed};
 use crate::settings::{DriftControl, Method};
 use crate::system::MbdSystem;
 use nalgebra::DVector;
@@ -107,6 +107,9 @@ pub struct Solver {
     /// Statistics of the reference integrator's runs (the Adams keeps its own).
     reference_stats: Stats,
     samples_residual: (f64, f64),
+    /// Samples accepted within the projection tolerance as interpolated, and the largest
+    /// residual so accepted.
+    samples_accepted: (usize, f64),
 }
 
 impl Solver {
@@ -140,6 +143,7 @@ impl Solver {
             initialized: false,
             reference_stats: Stats::default(),
             samples_residual: (0.0, 0.0),
+            samples_accepted: (0, 0.0),
         }
     }
 
@@ -158,6 +162,8 @@ impl Solver {
         };
         s.max_position_residual = s.max_position_residual.max(self.samples_residual.0);
         s.max_velocity_residual = s.max_velocity_residual.max(self.samples_residual.1);
+        s.samples_within_tolerance = self.samples_accepted.0;
+        s.max_accepted_sample_residual = self.samples_accepted.1;
         s
     }
     pub fn energy(&self) -> Energy {
@@ -379,13 +385,17 @@ impl Solver {
     }
 
     /// Evaluate `data` at the interpolated state `y` (projected if drift control is
-    /// projection), for output.
+    /// projection), for output. The Adams interpolant between two projected step ends
+    /// mostly meets the projection tolerance already: then the projection costs one
+    /// evaluation of the joints (and renormalizes the Euler parameters), `forward` reuses
+    /// it, and `accepted` counts the sample and its residual.
     fn evaluate_sample(
         model: &Model,
         data: &mut Data,
         t: f64,
         y: &[f64],
         resid: &mut (f64, f64),
+        accepted: &mut (usize, f64),
     ) -> Result<(), (f64, Failure)> {
         let n = model.n_q;
         data.t = t;
@@ -396,7 +406,11 @@ impl Solver {
                 tolerance,
                 max_iterations,
             } => {
-                project(model, data, tolerance, max_iterations);
+                let p = project_detailed(model, data, tolerance, max_iterations);
+                if !p.corrected {
+                    accepted.0 += 1;
+                    accepted.1 = accepted.1.max(p.position).max(p.velocity);
+                }
                 None
             }
             DriftControl::Baumgarte { alpha, beta } => Some((alpha, beta)),
@@ -475,6 +489,7 @@ impl Solver {
                 ts,
                 &self.yout,
                 &mut self.samples_residual,
+                &mut self.samples_accepted,
             )
             .map_err(|(t, e)| e.at(t))?;
             emitted += 1;

@@ -85,6 +85,13 @@ pub struct Stats {
     /// Largest constraint residual max|Phi| seen after a projection or at a sample.
     pub max_position_residual: f64,
     pub max_velocity_residual: f64,
+    /// Output samples (Adams) whose interpolated state already met the projection
+    /// tolerance at both levels, so that the projection only renormalized its Euler
+    /// parameters (one evaluation of the joints instead of two or more).
+    pub samples_within_tolerance: usize,
+    /// The largest constraint residual (max |Phi| in m, max |Phi_q qdot|) among those
+    /// samples: what was accepted without correction (at most the projection tolerance).
+    pub max_accepted_sample_residual: f64,
 }
 
 /// What the latest accepted step did.
