@@ -8,6 +8,8 @@ use crate::vehicle::Vehicle;
 use flexvd_files::log::{Channel, LogError, LogWriter};
 use flexvd_files::road_profile::{self, RoadProfile, TrackProfile};
 use flexvd_mbd::Sample;
+use serde::Serialize;
+use serde::ser::Serializer;
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -30,6 +32,7 @@ pub struct LogMetadata {
 /// `flexvd_files::log::writer`).
 pub struct McapLog {
     writer: LogWriter,
+    encoder: SampleEncoder,
 }
 
 impl McapLog {
@@ -45,7 +48,10 @@ impl McapLog {
             0.0,
             &road_profile(vehicle).to_message(),
         )?;
-        Ok(Self { writer })
+        Ok(Self {
+            writer,
+            encoder: SampleEncoder::default(),
+        })
     }
 
     /// The file being written.
@@ -55,74 +61,16 @@ impl McapLog {
 
     /// Logs one output sample on every data channel.
     pub fn write_sample(&mut self, v: &Vehicle, s: &Sample, sig: &Signals) -> Result<(), LogError> {
-        let d = s.data;
-        let t = s.t;
-        let w = &mut self.writer;
-        w.put(
-            Channel::State,
-            t,
-            &json!({"t": t, "q": d.q.as_slice(), "qdot": d.qdot.as_slice(), "lambda": d.lambda.as_slice()}),
-        )?;
-        let cb = &v.model.bodies[v.chassis];
-        let q = &d.q.as_slice()[cb.range()];
-        let qd = &d.qdot.as_slice()[cb.range()];
-        w.put(
-            Channel::Chassis,
-            t,
-            &json!({"t": t, "com": sig.chassis_com, "R": &q[..3], "th": &q[3..7], "p": &q[7..],
-                    "pdot": &qd[7..], "ab_deflection": sig.ab_deflection}),
-        )?;
-        let springs: Vec<Value> = v
-            .wheels
-            .iter()
-            .zip(&sig.springs)
-            .map(|(w, s)| json!({"name": v.model.forces[w.spring].name(), "tension": s.tension, "length": s.length, "rate": s.rate}))
-            .collect();
-        let tires: Vec<Value> = v
-            .wheels
-            .iter()
-            .zip(&sig.tires)
-            .map(|(w, s)| json!({"name": v.model.forces[w.tire].name(), "force": s.force, "penetration": s.penetration,
-                                 "road_height": s.road_height, "centre": s.centre}))
-            .collect();
-        w.put(
-            Channel::Forces,
-            t,
-            &json!({"t": t, "springs": springs, "tires": tires}),
-        )?;
-        let e = &sig.energy;
-        w.put(
-            Channel::Energy,
-            t,
-            &json!({"t": t, "kinetic": e.kinetic, "gravity": e.gravity, "springs": e.springs, "tires": e.tires,
-                    "strain": e.strain, "total": e.total, "dissipation_rate": e.dissipation_rate}),
-        )?;
-        w.put(
-            Channel::Diagnostics,
-            t,
-            &json!({"t": t, "position_residual": sig.position_residual, "velocity_residual": sig.velocity_residual,
-                    "normalization_residual": sig.normalization_residual, "step_size": sig.step_size, "order": sig.order}),
-        )?;
-        let points: Vec<Value> = v
-            .chassis_points
-            .iter()
-            .zip(&sig.chassis_points)
-            .map(|(p, m)| json!({"name": p.name, "node": p.node, "position": m.position, "velocity": m.velocity,
-                                 "acceleration": m.acceleration, "velocity_body": m.velocity_body,
-                                 "acceleration_body": m.acceleration_body}))
-            .collect();
-        w.put(
-            Channel::ChassisPoints,
-            t,
-            &json!({"t": t, "points": points}),
-        )?;
-        let loads: Vec<Value> = sig
-            .chassis_loads
-            .iter()
-            .map(|l| json!({"name": l.name, "node": l.node, "force": l.force, "moment": l.moment}))
-            .collect();
-        w.put(Channel::ChassisLoads, t, &json!({"t": t, "loads": loads}))?;
-        w.end_sample()
+        self.encoder
+            .encode(v, s, sig)
+            .map_err(|e| LogError::Encode {
+                path: self.writer.partial().to_owned(),
+                message: e.to_string(),
+            })?;
+        for (channel, bytes) in self.encoder.messages() {
+            self.writer.put_encoded(channel, s.t, bytes)?;
+        }
+        self.writer.end_sample()
     }
 
     /// Writes the final status and the summary section; a completed run's log is renamed
@@ -130,6 +78,269 @@ impl McapLog {
     pub fn finish(self, t: f64, status: RunStatus, message: &str) -> Result<PathBuf, LogError> {
         self.writer.finish(t, status, message)
     }
+}
+
+/// The data channels of one output sample, in the order the log writes them.
+pub const SAMPLE_CHANNELS: [Channel; 7] = [
+    Channel::State,
+    Channel::Chassis,
+    Channel::Forces,
+    Channel::Energy,
+    Channel::Diagnostics,
+    Channel::ChassisPoints,
+    Channel::ChassisLoads,
+];
+
+/// One sample's messages (docs/mcap-channels.md) encoded as JSON straight from the sample
+/// and its signals by typed serialization (no `serde_json::Value` trees), into buffers
+/// reused from sample to sample. The bytes are the ones the former `json!` trees gave:
+/// serde_json's `Value` objects are sorted maps (the workspace does not switch on its
+/// `preserve_order` feature), so every message struct below declares its fields in
+/// bytewise-sorted key order ("R" before "ab_deflection"); the numbers go through the
+/// same serializer (shortest round-trip `f64`, `null` for a non-finite value, integers
+/// as integers). `tests/log_encoding.rs` compares the bytes with the old trees'.
+#[derive(Debug, Default)]
+pub struct SampleEncoder {
+    bufs: [Vec<u8>; SAMPLE_CHANNELS.len()],
+}
+
+impl SampleEncoder {
+    /// Encodes every data channel's message of the sample (replacing the previous ones).
+    pub fn encode(&mut self, v: &Vehicle, s: &Sample, sig: &Signals) -> serde_json::Result<()> {
+        let d = s.data;
+        let t = s.t;
+        let cb = &v.model.bodies[v.chassis];
+        let q = &d.q.as_slice()[cb.range()];
+        let qd = &d.qdot.as_slice()[cb.range()];
+        let e = &sig.energy;
+        let [state, chassis, forces, energy, diagnostics, points, loads] = &mut self.bufs;
+        put(
+            state,
+            &StateMsg {
+                lambda: d.lambda.as_slice(),
+                q: d.q.as_slice(),
+                qdot: d.qdot.as_slice(),
+                t,
+            },
+        )?;
+        put(
+            chassis,
+            &ChassisMsg {
+                r: &q[..3],
+                ab_deflection: sig.ab_deflection,
+                com: &sig.chassis_com,
+                p: &q[7..],
+                pdot: &qd[7..],
+                t,
+                th: &q[3..7],
+            },
+        )?;
+        put(
+            forces,
+            &ForcesMsg {
+                springs: Seq(|| {
+                    v.wheels.iter().zip(&sig.springs).map(|(w, s)| SpringMsg {
+                        length: s.length,
+                        name: v.model.forces[w.spring].name(),
+                        rate: s.rate,
+                        tension: s.tension,
+                    })
+                }),
+                t,
+                tires: Seq(|| {
+                    v.wheels.iter().zip(&sig.tires).map(|(w, s)| TireMsg {
+                        centre: &s.centre,
+                        force: s.force,
+                        name: v.model.forces[w.tire].name(),
+                        penetration: s.penetration,
+                        road_height: s.road_height,
+                    })
+                }),
+            },
+        )?;
+        put(
+            energy,
+            &EnergyMsg {
+                dissipation_rate: e.dissipation_rate,
+                gravity: e.gravity,
+                kinetic: e.kinetic,
+                springs: e.springs,
+                strain: e.strain,
+                t,
+                tires: e.tires,
+                total: e.total,
+            },
+        )?;
+        put(
+            diagnostics,
+            &DiagnosticsMsg {
+                normalization_residual: sig.normalization_residual,
+                order: sig.order,
+                position_residual: sig.position_residual,
+                step_size: sig.step_size,
+                t,
+                velocity_residual: sig.velocity_residual,
+            },
+        )?;
+        put(
+            points,
+            &PointsMsg {
+                points: Seq(|| {
+                    v.chassis_points
+                        .iter()
+                        .zip(&sig.chassis_points)
+                        .map(|(p, m)| PointMsg {
+                            acceleration: &m.acceleration,
+                            acceleration_body: &m.acceleration_body,
+                            name: &p.name,
+                            node: p.node,
+                            position: &m.position,
+                            velocity: &m.velocity,
+                            velocity_body: &m.velocity_body,
+                        })
+                }),
+                t,
+            },
+        )?;
+        put(
+            loads,
+            &LoadsMsg {
+                loads: Seq(|| {
+                    sig.chassis_loads.iter().map(|l| LoadMsg {
+                        force: &l.force,
+                        moment: &l.moment,
+                        name: &l.name,
+                        node: l.node,
+                    })
+                }),
+                t,
+            },
+        )
+    }
+
+    /// The messages of the latest [`Self::encode`], channel by channel (JSON bytes).
+    pub fn messages(&self) -> impl Iterator<Item = (Channel, &[u8])> {
+        SAMPLE_CHANNELS
+            .into_iter()
+            .zip(self.bufs.iter().map(|b| b.as_slice()))
+    }
+}
+
+fn put(buf: &mut Vec<u8>, msg: &impl Serialize) -> serde_json::Result<()> {
+    buf.clear();
+    serde_json::to_writer(&mut *buf, msg)
+}
+
+/// A JSON array of the items a closure's iterator yields (serialized without collecting).
+struct Seq<F>(F);
+
+impl<F, I> Serialize for Seq<F>
+where
+    F: Fn() -> I,
+    I: Iterator,
+    I::Item: Serialize,
+{
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq((self.0)())
+    }
+}
+
+// The messages, fields in sorted key order (see `SampleEncoder`).
+#[derive(Serialize)]
+struct StateMsg<'a> {
+    lambda: &'a [f64],
+    q: &'a [f64],
+    qdot: &'a [f64],
+    t: f64,
+}
+
+#[derive(Serialize)]
+struct ChassisMsg<'a> {
+    #[serde(rename = "R")]
+    r: &'a [f64],
+    ab_deflection: f64,
+    com: &'a [f64; 3],
+    p: &'a [f64],
+    pdot: &'a [f64],
+    t: f64,
+    th: &'a [f64],
+}
+
+#[derive(Serialize)]
+struct ForcesMsg<A, B> {
+    springs: A,
+    t: f64,
+    tires: B,
+}
+
+#[derive(Serialize)]
+struct SpringMsg<'a> {
+    length: f64,
+    name: &'a str,
+    rate: f64,
+    tension: f64,
+}
+
+#[derive(Serialize)]
+struct TireMsg<'a> {
+    centre: &'a [f64; 3],
+    force: f64,
+    name: &'a str,
+    penetration: f64,
+    road_height: f64,
+}
+
+#[derive(Serialize)]
+struct EnergyMsg {
+    dissipation_rate: f64,
+    gravity: f64,
+    kinetic: f64,
+    springs: f64,
+    strain: f64,
+    t: f64,
+    tires: f64,
+    total: f64,
+}
+
+#[derive(Serialize)]
+struct DiagnosticsMsg {
+    normalization_residual: f64,
+    order: usize,
+    position_residual: f64,
+    step_size: f64,
+    t: f64,
+    velocity_residual: f64,
+}
+
+#[derive(Serialize)]
+struct PointsMsg<A> {
+    points: A,
+    t: f64,
+}
+
+#[derive(Serialize)]
+struct PointMsg<'a> {
+    acceleration: &'a [f64; 3],
+    acceleration_body: &'a [f64; 3],
+    name: &'a str,
+    node: usize,
+    position: &'a [f64; 3],
+    velocity: &'a [f64; 3],
+    velocity_body: &'a [f64; 3],
+}
+
+#[derive(Serialize)]
+struct LoadsMsg<A> {
+    loads: A,
+    t: f64,
+}
+
+#[derive(Serialize)]
+struct LoadMsg<'a> {
+    force: &'a [f64; 3],
+    moment: &'a [f64; 3],
+    name: &'a str,
+    node: usize,
 }
 
 fn metadata(v: &Vehicle, meta: &LogMetadata) -> Vec<(&'static str, BTreeMap<String, String>)> {

@@ -121,11 +121,17 @@ impl LogWriter {
 
     /// Writes one message on `channel` at simulated time `t` [s].
     pub fn put(&mut self, channel: Channel, t: f64, msg: &impl Serialize) -> Result<(), LogError> {
-        let ns = (t.max(0.0) * 1e9).round() as u64;
         let data = serde_json::to_vec(msg).map_err(|e| LogError::Encode {
             path: self.partial.clone(),
             message: e.to_string(),
         })?;
+        self.put_encoded(channel, t, &data)
+    }
+
+    /// Writes one message already encoded as the channel's JSON (`data`, the bytes of one
+    /// object of its schema) on `channel` at simulated time `t` [s].
+    pub fn put_encoded(&mut self, channel: Channel, t: f64, data: &[u8]) -> Result<(), LogError> {
+        let ns = (t.max(0.0) * 1e9).round() as u64;
         self.seq += 1;
         let w = self.writer.as_mut().expect("put after finish");
         w.write_to_known_channel(
@@ -135,7 +141,7 @@ impl LogWriter {
                 log_time: ns,
                 publish_time: ns,
             },
-            &data,
+            data,
         )
         .map_err(|e| LogError::from_mcap(&self.partial, "cannot write", e))
     }
