@@ -147,6 +147,11 @@ impl Solver {
         }
     }
 
+    /// The model back (a run leaves it as it was given).
+    pub fn into_model(self) -> Model {
+        self.model
+    }
+
     pub fn data(&self) -> &Data {
         &self.data
     }

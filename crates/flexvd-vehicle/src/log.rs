@@ -109,7 +109,9 @@ impl SampleEncoder {
     pub fn encode(&mut self, v: &Vehicle, s: &Sample, sig: &Signals) -> serde_json::Result<()> {
         let d = s.data;
         let t = s.t;
-        let cb = &v.model.bodies[v.chassis];
+        // The sample's model (the solver's): the vehicle may have handed its own over.
+        let model = s.model;
+        let cb = &model.bodies[v.chassis];
         let q = &d.q.as_slice()[cb.range()];
         let qd = &d.qdot.as_slice()[cb.range()];
         let e = &sig.energy;
@@ -141,7 +143,7 @@ impl SampleEncoder {
                 springs: Seq(|| {
                     v.wheels.iter().zip(&sig.springs).map(|(w, s)| SpringMsg {
                         length: s.length,
-                        name: v.model.forces[w.spring].name(),
+                        name: model.forces[w.spring].name(),
                         rate: s.rate,
                         tension: s.tension,
                     })
@@ -151,7 +153,7 @@ impl SampleEncoder {
                     v.wheels.iter().zip(&sig.tires).map(|(w, s)| TireMsg {
                         centre: &s.centre,
                         force: s.force,
-                        name: v.model.forces[w.tire].name(),
+                        name: model.forces[w.tire].name(),
                         penetration: s.penetration,
                         road_height: s.road_height,
                     })

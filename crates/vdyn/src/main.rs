@@ -194,17 +194,12 @@ fn real_main() -> Result<i32> {
         chassis_file.as_deref(),
         desc.chassis.modes,
     )?;
-    let veh = vehicle::build(&desc, &modes, ChassisModel::Flexible { modes: None })
+    let mut veh = vehicle::build(&desc, &modes, ChassisModel::Flexible { modes: None })
         .map_err(|e| e.locate(&file_name, &text))?;
     if cli.linear {
         linear::print(&veh)?;
         return Ok(0);
     }
-    let model_copy = vehicle::build(&desc, &modes, ChassisModel::Flexible { modes: None })
-        .map_err(|e| e.locate(&file_name, &text))?
-        .model;
-    let mut solver = Solver::new(model_copy);
-
     let damped = !matches!(desc.chassis.damping, MaterialDamping::Modal { ratio } if ratio == 0.0);
     let output = cli
         .output
@@ -250,6 +245,9 @@ fn real_main() -> Result<i32> {
         extra_settings: Default::default(),
     };
     let mut log = McapLog::create(&output, &veh, &meta)?;
+    // The model is built once: the log's metadata above was its last use through the
+    // vehicle; from here it is the solver's (and each sample's).
+    let mut solver = Solver::new(veh.take_model());
 
     let stop = Arc::new(AtomicBool::new(false));
     {
@@ -288,6 +286,8 @@ fn real_main() -> Result<i32> {
         }
     });
     bar.finish_and_clear();
+    // The model back to the vehicle: the ride summary's linear estimate reads it.
+    veh.model = solver.into_model();
     if let Some(e) = log_error {
         // The log cannot be written (disk full, ...): the error keeps its cause; the
         // previous log at `output` is untouched, the partial one keeps what was flushed.

@@ -108,6 +108,20 @@ pub struct Vehicle {
     pub chassis_points: Vec<ChassisPoint>,
 }
 
+impl Vehicle {
+    /// Moves the model out, to hand it to the [`flexvd_mbd::Solver`] without building it
+    /// twice, leaving an empty model (no bodies) in its place until it is given back
+    /// (`vehicle.model = solver.into_model()`): meanwhile only the vehicle's own parts
+    /// (wheels, points, road, description) are to be read from `self`. The sample-time
+    /// code (`run`, `signals`, `chassis_loads`, the log's samples) reads the model from the
+    /// sample; the log's metadata (`McapLog::create`) and the linear analysis read
+    /// `self.model`, so they come before or after.
+    pub fn take_model(&mut self) -> Model {
+        let empty = ModelBuilder::new(&self.model.name).build();
+        std::mem::replace(&mut self.model, empty)
+    }
+}
+
 fn marker(name: &str, body: Option<usize>, point: Vector3<f64>, z: Vector3<f64>) -> Marker {
     let z = z.normalize();
     let t = if z.x.abs() < 0.9 {
