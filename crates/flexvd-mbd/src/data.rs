@@ -98,7 +98,18 @@ impl Data {
             schur: DMatrix::zeros(model.n_c, model.n_c),
             factor_valid: false,
             rhs_c: vec![0.0; model.n_c],
-            scratch: vec![0.0; model.max_body_coords().max(model.n_c)],
+            // A body block's worth of right-hand sides per joint side (forward), or n_c.
+            scratch: vec![
+                0.0;
+                (model.max_body_coords()
+                    * model
+                        .joints
+                        .iter()
+                        .map(|j| j.n_equations())
+                        .max()
+                        .unwrap_or(1))
+                .max(model.n_c)
+            ],
             qdot_saved: DVector::zeros(model.n_q),
             joints_at: vec![0.0; 2 * model.n_q],
             joints_at_valid: false,

@@ -226,18 +226,35 @@ pub fn forward(
             let Some(b) = body else { continue };
             let th_r = model.bodies[b].offset + EULER_OFFSET;
             let th = &qs[th_r..th_r + 4];
-            for row in 0..jac.nrows() {
-                let col = y.column_mut(row);
-                let s = &mut scratch[..jac.ncols()];
-                for c in 0..jac.ncols() {
-                    s[c] = jac[(row, c)];
+            let (m, nb) = (jac.nrows(), jac.ncols());
+            if m == 5 {
+                // A revolute joint's five rows side by side: the Jacobian's column-major
+                // slice is J^T interleaved.
+                let x = &mut scratch[..nb * 5];
+                x.copy_from_slice(jac.as_slice());
+                local_solve_interleaved::<5>(&mass_factor[b], &norm_u[b], norm_sigma[b], th, x);
+                for row in 0..5 {
+                    let mut col = y.column_mut(row);
+                    for c in 0..nb {
+                        col[c] = x[c * 5 + row];
+                    }
                 }
-                local_solve(&mass_factor[b], &norm_u[b], norm_sigma[b], th, 0.0, s);
-                let mut col = col;
-                for c in 0..s.len() {
-                    col[c] = s[c];
+                continue;
+            }
+            // y = J^T, then one solve for all of its columns.
+            for row in 0..m {
+                let mut col = y.column_mut(row);
+                for c in 0..nb {
+                    col[c] = jac[(row, c)];
                 }
             }
+            local_solve_columns(
+                &mass_factor[b],
+                &norm_u[b],
+                norm_sigma[b],
+                th,
+                y.as_mut_slice(),
+            );
         }
     }
 
@@ -344,6 +361,45 @@ pub(crate) fn local_solve(
     let s = (cx - gamma_n) / sigma;
     for i in 0..x.len() {
         x[i] -= u[i] * s;
+    }
+}
+
+/// [`local_solve`] with `gamma_n = 0` for the columns stored one after the other in `x`
+/// (one pass over the factor; each column the same arithmetic as `local_solve`'s).
+fn local_solve_columns(l: &DMatrix<f64>, u: &DVector<f64>, sigma: f64, th: &[f64], x: &mut [f64]) {
+    crate::linalg::cholesky_solve_columns_in_place(l, x);
+    for x in x.chunks_exact_mut(l.nrows()) {
+        let cx: f64 = (0..4).map(|a| th[a] * x[EULER_OFFSET + a]).sum();
+        let s = (cx - 0.0) / sigma;
+        for i in 0..x.len() {
+            x[i] -= u[i] * s;
+        }
+    }
+}
+
+/// [`local_solve_columns`] for `M` columns interleaved (`x[i * M + r]`, see
+/// [`crate::linalg::cholesky_solve_interleaved`]): each column the same arithmetic.
+fn local_solve_interleaved<const M: usize>(
+    l: &DMatrix<f64>,
+    u: &DVector<f64>,
+    sigma: f64,
+    th: &[f64],
+    x: &mut [f64],
+) {
+    crate::linalg::cholesky_solve_interleaved::<M>(l, x);
+    let mut s = [-0.0; M];
+    for a in 0..4 {
+        for r in 0..M {
+            s[r] += th[a] * x[(EULER_OFFSET + a) * M + r];
+        }
+    }
+    for sr in &mut s {
+        *sr = (*sr - 0.0) / sigma;
+    }
+    for i in 0..l.nrows() {
+        for r in 0..M {
+            x[i * M + r] -= u[i] * s[r];
+        }
     }
 }
 
