@@ -20,20 +20,19 @@ fn reproduces(design: &str, fixture: &str) -> chassis_design::Calibrated {
     cal
 }
 
-/// The credible chassis (issue 15): reproduced, four frequencies within 3 %, and at most
+/// The embedded chassis (issue 15's credible redesign): reproduced, four frequencies within 3 %, and at most
 /// 50 MPa at rest by the full static solution (47.4 MPa when calibrated).
 #[test]
-fn credible_fixture_is_reproduced_by_the_calibration_and_meets_the_stress_limit() {
+fn embedded_fixture_is_reproduced_by_the_calibration_and_meets_the_stress_limit() {
     let cal = reproduces(
-        "fixtures/design/dune-buggy-design-credible.toml",
-        "fixtures/dune-buggy-chassis-credible.toml",
+        "fixtures/design/dune-buggy-design.toml",
+        "fixtures/dune-buggy-chassis.toml",
     );
     let peak = cal.rest_peak.expect("the design has a [stress] section");
     assert!(peak <= 50e6, "peak at rest {:.1} MPa", peak * 1e-6);
     // Tube sizes inside the bounds the design states (the logistic map keeps them there).
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let design =
-        Design::from_file(&root.join("fixtures/design/dune-buggy-design-credible.toml")).unwrap();
+    let design = Design::from_file(&root.join("fixtures/design/dune-buggy-design.toml")).unwrap();
     for (i, f) in design.family.iter().enumerate() {
         let (d, t) = (cal.params.diameters[i], cal.params.walls[i]);
         assert!(
@@ -49,19 +48,19 @@ fn credible_fixture_is_reproduced_by_the_calibration_and_meets_the_stress_limit(
     }
 }
 
-/// The embedded chassis (the thin-tube reconstruction) is what its design gives.
+/// The thin-tube reconstruction, kept for comparison, is still what its design gives.
 #[test]
-fn embedded_fixture_is_reproduced_by_the_calibration() {
+fn thin_tube_fixture_is_reproduced_by_the_calibration() {
     reproduces(
-        "fixtures/design/dune-buggy-design.toml",
-        "fixtures/dune-buggy-chassis.toml",
+        "fixtures/design/dune-buggy-design-thin.toml",
+        "fixtures/dune-buggy-chassis-thin.toml",
     );
 }
 
 #[test]
 fn mass_solve_meets_the_mass_targets_exactly() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    for name in ["dune-buggy-design.toml", "dune-buggy-design-credible.toml"] {
+    for name in ["dune-buggy-design.toml", "dune-buggy-design-thin.toml"] {
         mass_solve_meets_the_targets(&root.join("fixtures/design").join(name));
     }
 }
@@ -103,7 +102,7 @@ fn mass_solve_meets_the_targets(path: &Path) {
 fn a_stress_limit_lowers_the_rest_peak_at_a_price_in_frequency() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let mut design =
-        Design::from_file(&root.join("fixtures/design/dune-buggy-design.toml")).unwrap();
+        Design::from_file(&root.join("fixtures/design/dune-buggy-design-thin.toml")).unwrap();
     let vehicle = root.join("fixtures/dune-buggy-vehicle.toml");
     design.vehicle = Some(
         flexvd_vehicle::vehicle::parse(&std::fs::read_to_string(&vehicle).unwrap(), "vehicle")

@@ -42,12 +42,13 @@ fn rel_err(a: &Mat<f64>, b: &Mat<f64>) -> f64 {
 
 #[test]
 fn enriched_basis_is_orthonormal_diagonal_and_keeps_the_free_free_modes() {
-    enriched_basis_checks(Chassis::dune_buggy());
-    // The credible chassis (issue 15): tubes from 25 mm x 1.6 mm to 107 x 60 x 5.6 mm boxes
+    // The embedded chassis (issue 15): tubes from 25 mm x 1.6 mm to 107 x 60 x 5.6 mm boxes
     // make the attachment modes' Gram matrix worse conditioned; one SVQB pass left
     // B^T M B - I at 2.5e-9, the two-pass orthonormalization brings it under 1e-9 again.
+    enriched_basis_checks(Chassis::dune_buggy());
+    // And the thin-tube reconstruction kept for comparison.
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../fixtures/dune-buggy-chassis-credible.toml");
+        .join("../../fixtures/dune-buggy-chassis-thin.toml");
     enriched_basis_checks(Chassis::from_file(&root).unwrap());
 }
 

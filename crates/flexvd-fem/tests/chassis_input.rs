@@ -146,17 +146,17 @@ fn absurd_finite_values_are_refused_with_their_range() {
             "-1e3 ..= 1e3 m",
         ),
         (
-            buggy.replacen("outer_diameter = 0.037669492", "outer_diameter = 1e200", 1),
+            buggy.replacen("outer_diameter = 0.025786946", "outer_diameter = 1e200", 1),
             "outer_diameter = 1e200",
             "1e-5 ..= 1e1 m",
         ),
         (
-            buggy.replacen("wall = 0.001835255", "wall = 1e-300", 1),
+            buggy.replacen("wall = 0.002913621", "wall = 1e-300", 1),
             "wall = 1e-300",
             "1e-5 ..= 1e1 m",
         ),
         (
-            buggy.replacen("height = 0.024286606", "height = 1e200", 1),
+            buggy.replacen("height = 0.058248730", "height = 1e200", 1),
             "height = 1e200",
             "1e-5 ..= 1e1 m",
         ),
@@ -171,13 +171,13 @@ fn absurd_finite_values_are_refused_with_their_range() {
             "1e-24 ..= 1e4 m^4",
         ),
         (
-            buggy.replacen("mass = 35.441189882", "mass = 1e300", 1),
+            buggy.replacen("mass = 37.809986705", "mass = 1e300", 1),
             "point mass 'engine_transaxle@L6L': mass = 1e300",
             "1e-6 ..= 1e6 kg",
         ),
         (
             buggy.replacen(
-                "mass = 35.441189882 }",
+                "mass = 37.809986705 }",
                 "mass = 35.0, inertia = [1e300, 1e300, 1e300] }",
                 1,
             ),

@@ -111,7 +111,7 @@ fn colour_scale_top_is_the_run_maximum_of_the_true_deformation() {
             }
         }
     }
-    // The static sag alone deforms the chassis by millimetres.
+    // The bump's twist deforms the chassis by millimetres (common::fixture).
     assert!(best > 1e-4, "largest deformation {best} m");
     assert_eq!(best, f.model.max_deformation);
     let top = viridis(1.0);

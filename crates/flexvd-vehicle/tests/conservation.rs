@@ -15,6 +15,12 @@ fn conservative_vehicle_keeps_its_energy_over_4_s() {
     for w in &mut d.wheels {
         w.spring.damping = 0.0;
     }
+    // Right springs 20 % stiffer: the drop then rolls and twists the chassis as well, so its
+    // antisymmetric modes move too (the embedded chassis's four lowest modes are all
+    // antisymmetric: under a symmetric drop it would not deform). Still conservative.
+    for w in d.wheels.iter_mut().filter(|w| w.centre[2] < -0.756) {
+        w.spring.stiffness *= 1.2;
+    }
     d.integrator.rtol = 1e-9;
     d.integrator.atol = 1e-11;
     let v = common::build(&d, &modes, ChassisModel::Flexible { modes: None });
@@ -44,8 +50,9 @@ fn conservative_vehicle_keeps_its_energy_over_4_s() {
         "energy drift {drift:.3e} J of {e0:.3} J; max strain energy {strain_max:.3e} J; residual {:.2e} m; steps {}",
         s.max_position_residual, s.stats.steps
     );
-    // Measured 1.8e-6 J with hundreds of J exchanged between the terms at rtol 1e-9
-    // (5000 steps); the bound 1e-4 J (1.5e-8 relative) keeps a ~50x margin.
+    // Measured 1.7e-6 J with hundreds of J exchanged between the terms at rtol 1e-9
+    // (6600 steps; 1.8e-6 J on the thin-tube chassis); the bound 1e-4 J (1.5e-8 relative)
+    // keeps a ~50x margin.
     assert!(strain_max > 1e-3, "the chassis deforms");
     assert!(drift < 1e-4, "energy drift {drift} J");
     assert!(s.max_position_residual < 1e-10);

@@ -126,14 +126,13 @@ fn paper_case_bump_time_damping_tolerance_and_integrators() {
     //
     // What the physics supports (the closed-form ring-down of a free chassis in
     // tests/modal_damping.rs proves that C_ff = diag(2 zeta w) enters correctly; here
-    // the vehicle adds its own couplings). The A-B deflection is dominated by mode 0
-    // (4.57 Hz), and that mode's vibration is already strongly damped in the *undamped*
-    // run: the chassis nodes that carry the suspension mounts move in the mode, so the
-    // suspension dampers (2300 / 3600 N s/m) dissipate it. Nor is the response after the
-    // bump a free decay: the wheels, body bounce and pitch keep feeding the modes (the
-    // vibration energy of modes 2-3 still grows in 3.45-3.7 s), so the textbook
-    // exp(-2 pi zeta 2) = 0.53 over two cycles does not apply to the A-B signal.
-    // Checked here: (1) the suspension's share of mode 0's decay; (2) material damping
+    // the vehicle adds its own couplings). The A-B deflection is dominated by the low modes
+    // (4.5-7.6 Hz); the suspension dampers take some of their energy where the mounts
+    // move (much of it on the thin-tube chassis, whose mode 0 moved them; little on the
+    // embedded one, whose mode 0 is the frame's torsion). Nor is the response after the
+    // bump a free decay: the wheels, body bounce and pitch keep feeding the modes, so the
+    // textbook exp(-2 pi zeta 2) = 0.53 over two cycles does not apply to the A-B signal.
+    // Checked here: (1) the material's share of mode 0's decay; (2) material damping
     // lowers the vibration of every mode, more for higher modes (its rate zeta w_a grows
     // with the frequency); (3) the A-B vibration drops by the modest amount this implies;
     // (4) without the suspension dampers the same 5 % lowers the A-B vibration far more.
@@ -147,14 +146,20 @@ fn paper_case_bump_time_damping_tolerance_and_integrators() {
         "mode 0 vibration decay rate 3.45-3.89 s: undamped run {su:.3} 1/s, damped {sd:.3} 1/s; zeta w_0 = {:.3} 1/s",
         0.05 * w0
     );
-    // (1) Measured 7.2 1/s undamped (an effective ratio ~0.25, from the suspension) vs
-    // zeta w_0 = 1.44 1/s from the material; 3 zeta w_0 leaves a 1.7x margin. The
-    // damped run decays faster (measured 9.0 1/s).
-    assert!(su > 3.0 * 0.05 * w0, "undamped mode 0 decay rate {su}");
-    assert!(sd > su, "damped {sd} vs undamped {su}");
+    // (1) The material damping adds about zeta w_0 to mode 0's decay rate, on top of what
+    // the suspension dampers take from it. Measured on the embedded chassis: 0.85 1/s
+    // undamped, 2.05 1/s damped, so the material adds 1.21 1/s against zeta w_0 = 1.42
+    // (mode 0 is the frame's torsion, which moves the suspension mounts little; on the
+    // thin-tube chassis the suspension took 7.2 1/s and the material 1.8). Bounds: half to
+    // one and a half times zeta w_0 (the bump keeps feeding the mode, see above).
+    let added = sd - su;
+    assert!(
+        added > 0.5 * 0.05 * w0 && added < 1.5 * 0.05 * w0,
+        "material share of mode 0's decay {added} 1/s (undamped {su}, damped {sd})"
+    );
     // (2) Per-mode vibration RMS, damped / undamped, over 3.5-3.89 s (the end keeps the
     // moving average of mode 0 inside the run). Measured 0.84, 0.72, 0.66, 0.38.
-    let mut prev = 1.0;
+    let mut ratios = vec![];
     for a in 0..4 {
         let x = |r: &Run| r.p.iter().map(|p| p[a]).collect::<Vec<_>>();
         let ratio = vibration_rms(&damped.t, &x(&damped), 3.5, 3.89, period(a))
@@ -163,15 +168,18 @@ fn paper_case_bump_time_damping_tolerance_and_integrators() {
             "mode {a} ({:.2} Hz): vibration RMS damped/undamped {ratio:.3}",
             modes.frequencies_hz[a]
         );
-        // < 0.9: clearly below (the integration error is ~1e-5 of the signal); each
-        // lower than the previous mode's: the material rate grows with w_a, and the
-        // measured gaps (>= 0.07) are well above the windowed RMS's run-to-run scatter.
-        assert!(
-            ratio < 0.9 && ratio < prev,
-            "mode {a}: ratio {ratio} (previous {prev})"
-        );
-        prev = ratio;
+        // < 0.9: clearly below (the integration error is ~1e-5 of the signal).
+        assert!(ratio < 0.9, "mode {a}: ratio {ratio}");
+        ratios.push(ratio);
     }
+    // The material rate zeta w_a grows with the frequency: the highest mode drops most.
+    // Not strictly in order: mode 1 (torsion with the cage's sway) is still fed by the
+    // wheels after the bump (measured 0.615, 0.743, 0.483, 0.334; on the thin-tube chassis
+    // 0.84, 0.72, 0.66, 0.38 were in order).
+    assert!(
+        ratios[3] < ratios[..3].iter().copied().fold(f64::INFINITY, f64::min),
+        "{ratios:?}"
+    );
     let (pd, pu) = (amplitude(&damped, 3.5, 4.0), amplitude(&undamped, 3.5, 4.0));
     let (ad, au) = (
         vibration_rms(&damped.t, &damped.ab, 3.5, 3.85, period(0)),
@@ -183,14 +191,14 @@ fn paper_case_bump_time_damping_tolerance_and_integrators() {
     );
     assert!(pu > 1e-4, "the bump excites the chassis: {pu}");
     assert!(pd < pu, "damped {pd} vs undamped {pu}");
-    // (3) Measured ratio 0.88: mode 0 dominates A-B and the material adds ~a fifth to
-    // its decay rate (1.44 of ~8.6 1/s), so over the ~0.1-0.3 s since the excitation
-    // exp(-zeta w_0 tau) = 0.87-0.65. The bound 0.95 is ~100x outside the integration
-    // error (< 1e-6 m, see the integrator comparison below).
+    // (3) Measured ratio 0.82 (thin-tube chassis 0.88): the material damping's share of
+    // the modes' decay over the ~0.1-0.3 s since the excitation, exp(-zeta w tau) =
+    // 0.87-0.65 for mode 0. The bound 0.95 is ~100x outside the integration error
+    // (< 1e-6 m, see the integrator comparison below).
     assert!(ad < 0.95 * au, "damped {ad} vs undamped {au}");
     // (4) Without the suspension dampers the material damping is the chassis' only
-    // dissipation, and the same 5 % lowers the A-B vibration far more (measured ratio
-    // 0.61, against 0.88 with them); 0.75 separates the two cases with margin.
+    // dissipation, and the same 5 % lowers the A-B vibration more (measured ratio 0.66,
+    // against 0.82 with them; thin-tube chassis 0.61 and 0.88); 0.75 separates the two.
     let no_dampers = |damped: bool| {
         let mut d = common::paper(damped);
         for w in &mut d.wheels {

@@ -93,6 +93,20 @@ fn fixture() -> &'static Path {
                 ],
             );
         }
+        // The paper's own run (bump 6.7 m ahead, 4 s) with the paper's four modes.
+        ok(
+            &dir,
+            "vdyn",
+            &[
+                "-q",
+                "--modes-file",
+                "att.modes",
+                "--modes",
+                "4",
+                "-o",
+                "paper4.mcap",
+            ],
+        );
         dir
     })
 }
@@ -127,11 +141,12 @@ fn peak(m: &BTreeMap<u32, f64>) -> f64 {
     m.values().copied().fold(0.0, f64::max)
 }
 
-/// Relative differences of `b` against `a` over the elements above 50 MPa in `a`, sorted.
-fn rel_diffs(a: &BTreeMap<u32, f64>, b: &BTreeMap<u32, f64>) -> Vec<f64> {
+/// Relative differences of `b` against `a` over the elements above `floor` MPa in `a`
+/// (the ones that matter for strength and life), sorted.
+fn rel_diffs(a: &BTreeMap<u32, f64>, b: &BTreeMap<u32, f64>, floor: f64) -> Vec<f64> {
     let mut d: Vec<f64> = a
         .iter()
-        .filter(|(_, x)| **x > 50.0)
+        .filter(|(_, x)| **x > floor)
         .map(|(e, x)| (b[e] - x).abs() / x)
         .collect();
     d.sort_by(f64::total_cmp);
@@ -149,8 +164,8 @@ fn mode_acceleration_with_four_modes_recovers_the_stresses_of_the_enriched_run()
     );
     let (m4, t4) = stresses("bump4.mcap", "displacement", "s4-disp");
     assert!(t4.contains("4 modes, mode displacement"), "{t4}");
-    let d = rel_diffs(&m52, &ma);
-    let d4 = rel_diffs(&m52, &m4);
+    let d = rel_diffs(&m52, &ma, 50.0);
+    let d4 = rel_diffs(&m52, &m4, 50.0);
     let (median, worst) = (d[d.len() / 2], d[d.len() - 1]);
     println!(
         "peak: 52 modes {:.2} MPa, 4 + mode acceleration {:.2}, 4 modes {:.2}; element maxima (> 50 MPa, {} elements): \
@@ -161,26 +176,32 @@ fn mode_acceleration_with_four_modes_recovers_the_stresses_of_the_enriched_run()
         d.len(),
         d4[d4.len() - 1]
     );
-    // The run's peak: the quasi-static part of the left-out modes dominates at the hot spot.
-    // 2 %: the left-out modes start at 11.3 Hz and the bump excites them a little
-    // dynamically (measured on the 4 s paper run: 0.13 %).
-    assert!((peak(&ma) - peak(&m52)).abs() < 0.02 * peak(&m52));
-    // Element by element, typical 3 %, worst 15 %: the elements whose maximum comes with the
-    // dynamic response of attachment-space modes at 12-100 Hz, which mode acceleration
-    // treats as quasi-static (paper run: median 1.6 %, worst 10.9 %).
-    assert!(median < 0.03, "median {median}");
-    assert!(worst < 0.15, "worst {worst}");
-    // Without the correction four free-free modes miss the hot spots badly (paper run: the
-    // peak 47 % low, elements up to 96 %): the test sees the difference.
-    assert!(peak(&m4) < 0.7 * peak(&m52));
+    // The run's peak, within 5 %: mode acceleration takes the left-out modes as
+    // quasi-static, but on this chassis the first of them is the frame's vertical bending at
+    // 11.39 Hz, just above the fourth kept mode, and the bump excites it dynamically
+    // (measured: +3.2 %, 146.5 vs 141.9 MPa; on the thin-tube chassis, whose stresses were
+    // dominated by local attachment deformation, 0.13 %).
+    assert!((peak(&ma) - peak(&m52)).abs() < 0.05 * peak(&m52));
+    // Element by element (the 36 above 50 MPa): median 4.1 %, worst 20.6 % measured, bounded
+    // at 6 % and 30 %: the elements whose maximum comes with that mode's dynamic response.
+    assert!(median < 0.06, "median {median}");
+    assert!(worst < 0.3, "worst {worst}");
+    // Without the correction four free-free modes miss elements badly (measured: worst 88 %,
+    // peak -8 %): the correction is what makes the element maxima usable.
     assert!(d4[d4.len() - 1] > 0.5);
+    assert!(
+        d4[d4.len() / 2] > 2.0 * median,
+        "4-mode median {}",
+        d4[d4.len() / 2]
+    );
 }
 
 #[test]
 fn at_rest_mode_acceleration_equals_the_enriched_static_solution() {
     let (m52, _) = stresses("rest52.mcap", "displacement", "r52");
     let (ma, _) = stresses("rest4.mcap", "acceleration", "r4");
-    let d = rel_diffs(&m52, &ma);
+    // Every element above a third of the at-rest peak.
+    let d = rel_diffs(&m52, &ma, peak(&m52) / 3.0);
     println!(
         "at rest: peak {:.2} vs {:.2} MPa, worst element {:.4}",
         peak(&m52),
@@ -190,8 +211,8 @@ fn at_rest_mode_acceleration_equals_the_enriched_static_solution() {
     // Statically the correction is the exact static response of the left-out modes to the
     // loads; what differs is the loads: four wheels on flat ground are statically
     // indeterminate, and the 4-mode chassis is stiffer in twist than the 52-mode one, so the
-    // equilibria split the weight between the wheels slightly differently. Measured 2.7 %
-    // worst element, 0.7 % at the peak.
+    // equilibria split the weight between the wheels slightly differently. Measured 0.46 %
+    // worst element, 0.1 % at the peak (thin-tube chassis: 2.7 % and 0.7 %).
     assert!(d[d.len() - 1] < 0.05);
     assert!((peak(&ma) - peak(&m52)).abs() < 0.015 * peak(&m52));
 }
@@ -212,73 +233,15 @@ fn maxima_csv(path: &Path) -> BTreeMap<u32, f64> {
         .collect()
 }
 
-/// Issue 15: the credible chassis (fixtures/dune-buggy-chassis-credible.toml) stays below
-/// its limits. At rest (the enriched basis, which reproduces the full static solution) at
-/// most 50 MPa; over the paper's bump run (the paper vehicle on that chassis, four modes
-/// with mode acceleration, as README runs the stresses) at most 150 MPa.
+/// Issue 15: the embedded chassis is structurally credible. At rest (the enriched basis,
+/// which reproduces the full static solution) at most 50 MPa; over the paper's bump run
+/// (four modes with mode acceleration, as README runs the stresses) at most 150 MPa.
 #[test]
-fn credible_chassis_stays_below_its_stress_limits_at_rest_and_over_the_bump() {
-    let dir = tempfile::tempdir().unwrap().keep();
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures");
-    let chassis = root.join("dune-buggy-chassis-credible.toml");
-    let text = std::fs::read_to_string(root.join("dune-buggy-vehicle.toml")).unwrap();
-    assert!(text.contains("input = \"embedded\""));
-    let text = text
-        .replace(
-            "input = \"embedded\"",
-            &format!("input = \"{}\"", chassis.display()),
-        )
-        .replace(
-            "modes_file = \"out/dune-buggy.modes\"",
-            "modes_file = \"cred.modes\"",
-        );
-    std::fs::write(dir.join("cred.toml"), text).unwrap();
-    let c = chassis.display().to_string();
-    ok(
-        &dir,
-        "fe-prep",
-        &[
-            "-q",
-            "--chassis",
-            &c,
-            "--attachment-modes",
-            "loads",
-            "--out",
-            "cred.modes",
-        ],
-    );
-    let v = ["-q", "--vehicle", "cred.toml", "--modes"];
-    ok(&dir, "vdyn", &[&v[..], &["4", "-o", "bump.mcap"]].concat());
-    ok(
-        &dir,
-        "vdyn",
-        &[&v[..], &["52", "--t-end", "0.02", "-o", "rest.mcap"]].concat(),
-    );
-    let mut peaks = vec![];
-    for (log, method) in [("rest.mcap", "displacement"), ("bump.mcap", "auto")] {
-        let out = format!("s-{log}");
-        ok(
-            &dir,
-            "vpost",
-            &[
-                "-q",
-                "--stress",
-                "--stress-method",
-                method,
-                "--modes-file",
-                "cred.modes",
-                "--log",
-                log,
-                "-o",
-                &out,
-            ],
-        );
-        let m = maxima_csv(&dir.join(&out).join("stress-maxima.csv"));
-        assert_eq!(m.len(), 91);
-        peaks.push(peak(&m));
-    }
-    let (rest, bump) = (peaks[0], peaks[1]);
-    println!("credible chassis: peak at rest {rest:.2} MPa, over the paper bump {bump:.2} MPa");
+fn embedded_chassis_stays_below_its_stress_limits_at_rest_and_over_the_bump() {
+    let (rest, _) = stresses("rest52.mcap", "displacement", "limit-rest");
+    let (bump, _) = stresses("paper4.mcap", "auto", "limit-bump");
+    let (rest, bump) = (peak(&rest), peak(&bump));
+    println!("embedded chassis: peak at rest {rest:.2} MPa, over the paper bump {bump:.2} MPa");
     assert!(rest <= 50.0, "at rest {rest:.2} MPa");
     assert!(bump <= 150.0, "over the bump {bump:.2} MPa");
     // Not trivially low either: the calibration drives the at-rest peak to its limit

@@ -110,9 +110,12 @@ fn six_watt_speed_of_a_real_sweep() {
     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
     assert_eq!(pts.iter().map(|p| p.0).collect::<Vec<_>>(), SPEEDS.to_vec());
     eprintln!("absorbed power by speed: {pts:?}");
-    // Faster over the same road shakes the seat more: the road's vertical velocity
-    // input grows with speed (its PSD ~ v for waviness 2).
-    assert!(pts.windows(2).all(|w| w[1].1 > w[0].1), "{pts:?}");
+    // Faster over the same road shakes the seat more than the slowest run: the road's
+    // vertical velocity input grows with speed (its PSD ~ v for waviness 2). Not strictly
+    // monotone: the wheelbase filters the input (front and rear wheels see the same
+    // profile 2.52 m apart), and on the embedded chassis, whose first symmetric mode is
+    // 11.4 Hz, 30 m/s put less power into the floor than 20 m/s (measured 2.9, 6.6, 5.3 W).
+    assert!(pts[1..].iter().all(|p| p.1 > pts[0].1), "{pts:?}");
     let points: Vec<(f64, f64)> = j["points"]
         .as_array()
         .unwrap()

@@ -38,7 +38,13 @@ pub fn fixture() -> &'static Fixture {
             .file;
         let modes_path = dir.join("dune-buggy.modes");
         modes.write(&modes_path).unwrap();
-        let mut desc = vehicle::parse(vehicle::DUNE_BUGGY, "fixture").unwrap();
+        // The paper vehicle with its bump 0.23 m ahead of the right-front wheel (hit at
+        // 0.1 s at 2.235 m/s), so that the short run twists the chassis: the embedded
+        // chassis's four lowest modes are antisymmetric, which the symmetric static sag
+        // does not excite.
+        let text = vehicle::DUNE_BUGGY.replace("start = -6.7128", "start = -0.2313");
+        assert_ne!(text, vehicle::DUNE_BUGGY, "the bump edit applies");
+        let mut desc = vehicle::parse(&text, "fixture").unwrap();
         desc.run.t_end = T_END;
         let veh = vehicle::build(&desc, &modes, ChassisModel::Flexible { modes: None }).unwrap();
         let mut solver = Solver::new(
@@ -49,7 +55,7 @@ pub fn fixture() -> &'static Fixture {
         let log_path = dir.join("run.mcap");
         let meta = LogMetadata {
             vehicle_file: "fixture".into(),
-            vehicle_text: vehicle::DUNE_BUGGY.into(),
+            vehicle_text: text.clone(),
             modes_path: modes_path.display().to_string(),
             modes_content_hash: modes.content_hash(),
             ..Default::default()
