@@ -1,13 +1,67 @@
 //! The paper run (4 s, damped, static equilibrium first, 200 Hz samples, no log) with 4,
 //! 10 and 20 modes: wall time per run; steps and function evaluations are printed once
-//! per configuration (real-time factor = 4 s / wall time). The ride run (issue 10):
+//! per configuration (real-time factor = 4 s / wall time), with the run's A-B and centre of
+//! mass differences from the reference integrator at tight tolerance (accuracy unchanged is
+//! part of issue 14's targets). The ride run (issue 10):
 //! fixtures/dune-buggy-iso-c.toml, 20 s at 10 m/s over an ISO 8608 class C road, 4 modes
 //! (`cargo bench -p flexvd-vehicle -- ride`).
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use flexvd_mbd::settings::{DriftControl, Method};
 use flexvd_mbd::{Control, Solver};
 use flexvd_vehicle::run::{RunOptions, run};
-use flexvd_vehicle::vehicle::{self, ChassisModel};
+use flexvd_vehicle::vehicle::{self, ChassisModel, VehicleDescription};
+
+/// The run's A-B deflection and chassis centre of mass at every sample.
+fn trace(d: &VehicleDescription, modes: &flexvd_files::ModesFile) -> (Vec<f64>, Vec<[f64; 3]>) {
+    let v = vehicle::build(d, modes, ChassisModel::Flexible { modes: None }).unwrap();
+    let mut s = Solver::new(
+        vehicle::build(d, modes, ChassisModel::Flexible { modes: None })
+            .unwrap()
+            .model,
+    );
+    let (mut ab, mut com) = (vec![], vec![]);
+    let (_, err) = run(&v, &mut s, &RunOptions::from_vehicle(&v), |_, sig| {
+        ab.push(sig.ab_deflection);
+        com.push(sig.chassis_com);
+        Control::Continue
+    });
+    assert!(err.is_none(), "{err:?}");
+    (ab, com)
+}
+
+/// Issue 14: the speed is only worth having at unchanged accuracy. Prints, once, the largest
+/// differences of the benchmarked run (default tolerance) from the reference integrator
+/// (DOP853, not our code, at rtol 1e-9 without drift control: the paper test's reference)
+/// in the A-B deflection and the chassis centre of mass over the 801 samples.
+fn accuracy(d: &VehicleDescription, modes: &flexvd_files::ModesFile) {
+    let (ab, com) = trace(d, modes);
+    let mut r = d.clone();
+    r.integrator.method = Method::Dop853;
+    r.integrator.rtol = 1e-9;
+    r.integrator.atol = 1e-11;
+    r.integrator.drift = DriftControl::None;
+    let (ab_r, com_r) = trace(&r, modes);
+    assert_eq!(ab.len(), ab_r.len(), "both runs sample at the same times");
+    let dab = ab
+        .iter()
+        .zip(&ab_r)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    let dcom = com
+        .iter()
+        .zip(&com_r)
+        .flat_map(|(a, b)| (0..3).map(move |k| (a[k] - b[k]).abs()))
+        .fold(0.0, f64::max);
+    let range = ab_r.iter().copied().fold(f64::MIN, f64::max)
+        - ab_r.iter().copied().fold(f64::MAX, f64::min);
+    eprintln!(
+        "{} modes, accuracy against DOP853 at rtol 1e-9: max |d(A-B)| = {dab:.2e} m ({:.1e} of its {:.2} mm range), max |d(CoM)| = {dcom:.2e} m",
+        d.chassis.modes,
+        dab / range,
+        range * 1e3
+    );
+}
 
 fn paper(c: &mut Criterion) {
     let modes = flexvd_fem::prepare(
@@ -38,6 +92,7 @@ fn paper(c: &mut Criterion) {
             sum
         };
         let s = once();
+        accuracy(&d, &modes);
         eprintln!(
             "{nm} modes: {} steps, {} rejected, {} f-evals, wall {:.1} ms, {:.0}x real time",
             s.stats.steps,
