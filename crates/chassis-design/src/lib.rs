@@ -195,6 +195,8 @@ impl Design {
             std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
         let mut d: Design =
             toml::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
+        d.validate()
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
         if let Some(st) = &d.stress {
             let vp = path.parent().unwrap_or(Path::new(".")).join(&st.vehicle);
             let vt = std::fs::read_to_string(&vp).with_context(|| {
@@ -209,6 +211,86 @@ impl Design {
             d.vehicle = Some(v);
         }
         Ok(d)
+    }
+
+    /// Checks the search settings and bounds (the keys of issue 15), naming the key, the
+    /// value and what is expected.
+    pub fn validate(&self) -> std::result::Result<(), String> {
+        let t = &self.targets;
+        if !(t.frequency_tolerance > 0.0 && t.frequency_tolerance < 1.0) {
+            return Err(format!(
+                "targets.frequency_tolerance = {}: expected a fraction in (0, 1)",
+                t.frequency_tolerance
+            ));
+        }
+        if !(1..=10_000).contains(&t.max_iterations) {
+            return Err(format!(
+                "targets.max_iterations = {}: expected 1 ..= 10000",
+                t.max_iterations
+            ));
+        }
+        if let Some(st) = &self.stress {
+            if !(st.rest_limit_mpa.is_finite() && st.rest_limit_mpa > 0.0) {
+                return Err(format!(
+                    "stress.rest_limit_mpa = {}: expected a finite value > 0",
+                    st.rest_limit_mpa
+                ));
+            }
+            if !(st.weight.is_finite() && st.weight > 0.0) {
+                return Err(format!(
+                    "stress.weight = {}: expected a finite value > 0",
+                    st.weight
+                ));
+            }
+            if !(1..=64).contains(&st.soft_max_power) {
+                return Err(format!(
+                    "stress.soft_max_power = {}: expected 1 ..= 64",
+                    st.soft_max_power
+                ));
+            }
+        }
+        for f in &self.family {
+            for (what, lo, hi, v) in [
+                ("diameter", f.min_diameter, f.max_diameter, f.outer_diameter),
+                (
+                    "wall",
+                    f.min_wall,
+                    f.max_wall,
+                    f.outer_diameter * f.wall_ratio,
+                ),
+                (
+                    "aspect",
+                    f.min_aspect,
+                    f.max_aspect,
+                    f.aspect.unwrap_or(1.0),
+                ),
+            ] {
+                match (lo, hi) {
+                    (None, None) => {}
+                    (Some(a), Some(b)) if a.is_finite() && b.is_finite() && 0.0 < a && a < b => {
+                        if !(a..=b).contains(&v) {
+                            return Err(format!(
+                                "family '{}': the nominal {what} {v} lies outside min_{what} {a} .. max_{what} {b}",
+                                f.name
+                            ));
+                        }
+                    }
+                    _ => {
+                        return Err(format!(
+                            "family '{}': min_{what} = {lo:?}, max_{what} = {hi:?}: expected both or neither, finite, 0 < min < max",
+                            f.name
+                        ));
+                    }
+                }
+            }
+            if f.tune_wall && (f.min_wall.is_none() || f.max_wall.is_none()) {
+                return Err(format!(
+                    "family '{}': tune_wall = true needs min_wall and max_wall",
+                    f.name
+                ));
+            }
+        }
+        Ok(())
     }
 
     pub fn nominal(&self) -> Params {
@@ -778,6 +860,9 @@ pub fn tradeoff(design: &Design, limits_mpa: &[f64]) -> Result<String> {
         .clone()
         .filter(|_| design.vehicle.is_some())
         .context("a trade-off study needs the design's [stress] section")?;
+    if let Some(bad) = limits_mpa.iter().find(|l| !(l.is_finite() && **l > 0.0)) {
+        bail!("--tradeoff {bad}: expected stress limits [MPa] that are finite and > 0");
+    }
     let mut out = String::new();
     writeln!(
         out,
@@ -927,7 +1012,44 @@ pub fn compare_fixture(design: &Design, p: &Params, fixture_text: &str, rel: f64
 
 #[cfg(test)]
 mod tests {
-    use super::{from_unknown, to_unknown};
+    use super::{Design, from_unknown, to_unknown};
+
+    #[test]
+    fn bad_search_settings_are_named_with_their_value() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../fixtures/design/dune-buggy-design.toml");
+        let good: Design = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        assert_eq!(good.validate(), Ok(()));
+        let cases: [(fn(&mut Design), &str); 6] = [
+            (
+                |d| d.targets.frequency_tolerance = 0.0,
+                "targets.frequency_tolerance = 0",
+            ),
+            (
+                |d| d.targets.max_iterations = 0,
+                "targets.max_iterations = 0",
+            ),
+            (
+                |d| d.stress.as_mut().unwrap().soft_max_power = 0,
+                "stress.soft_max_power = 0",
+            ),
+            (
+                |d| d.stress.as_mut().unwrap().weight = f64::NAN,
+                "stress.weight = NaN",
+            ),
+            (|d| d.family[0].max_diameter = Some(0.001), "min_diameter"),
+            (
+                |d| d.family[0].outer_diameter = 1.0,
+                "the nominal diameter 1 lies outside",
+            ),
+        ];
+        for (edit, needle) in cases {
+            let mut d = good.clone();
+            edit(&mut d);
+            let e = d.validate().unwrap_err();
+            assert!(e.contains(needle), "{e}");
+        }
+    }
 
     #[test]
     fn bounded_sizes_map_inside_their_bounds_and_round_trip() {
