@@ -17,11 +17,14 @@
 //! - a lead-in and lead-out: `h = w(s) r(s)` with the C2 smoothstep
 //!   `w = 10 t^3 - 15 t^4 + 6 t^5` over `lead_in` metres at each end, so the road leaves
 //!   and rejoins the ground with zero height, slope and curvature: no kinks anywhere;
-//! - `h` and `dh/ds` are computed exactly on a grid of spacing `ds` (default
-//!   `1 / (16 n_hi)`) and interpolated between by cubic Hermite (C1, error below
-//!   1e-4 of the amplitude at `n_hi` for 16 points per wavelength).
+//! - `h`, `dh/ds` and `d2h/ds2` are computed exactly on a grid of spacing `ds` (default
+//!   `1 / (16 n_hi)`) and interpolated between by quintic Hermite (C2; error below
+//!   1e-8 of the road's rms for 16 points per wavelength, ~1000x below the cubic's, see
+//!   the unit test).
+//!   C2 rather than C1 for the integrator: a cubic's curvature jumps at every grid point
+//!   (every 2 ms at 10 m/s) held the Adams method at order 5-6 and 0.6 ms steps.
 
-use super::hermite::Hermite;
+use super::hermite::QuinticGrid;
 use super::{Height, RoadFeature};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
@@ -222,8 +225,9 @@ impl Iso8608Description {
         Ok(())
     }
 
-    /// The generated track heights `(h, dh/ds)` at the grid `s_k = k ds`, per track.
-    fn generate(&self) -> (Vec<f64>, Vec<Vec<(f64, f64)>>) {
+    /// The grid spacing `ds` and, per track, the generated `[h, dh/ds, d2h/ds2]` at the grid
+    /// points `s_k = k ds`, `k = 0..=m` (exact: the sum of cosines and its derivatives).
+    fn generate(&self) -> (f64, Vec<Vec<[f64; 3]>>) {
         let n = self.components();
         let [lo, hi] = self.band;
         let dn = (hi - lo) / n as f64;
@@ -262,48 +266,68 @@ impl Iso8608Description {
         let ds = self.spacing();
         let m = (self.length / ds).ceil() as usize;
         let ds = self.length / m as f64;
-        let s: Vec<f64> = (0..=m).map(|k| k as f64 * ds).collect();
-        let mut out = vec![vec![(0.0, 0.0); m + 1]; self.tracks.len()];
-        for (k, &sk) in s.iter().enumerate() {
+        let mut out = vec![vec![[0.0; 3]; m + 1]; self.tracks.len()];
+        // Per component, e^{i w s_k} by rotation from grid point to grid point (one complex
+        // product instead of a sine and cosine per point), re-seeded exactly every
+        // `RESEED` points: the product's rounding drifts by ~1e-16 per point, so between
+        // seeds the phase error stays below ~1e-14 rad.
+        const RESEED: usize = 64;
+        let omega: Vec<f64> = freq.iter().map(|f| TAU * f).collect();
+        let rot: Vec<(f64, f64)> = omega.iter().map(|w| (w * ds).sin_cos()).collect();
+        let mut phasor: Vec<(f64, f64)> = vec![(0.0, 1.0); n];
+        for k in 0..=m {
+            let sk = k as f64 * ds;
             for i in 0..n {
-                let w = TAU * freq[i];
-                let (sn, cs) = (w * sk).sin_cos();
+                let w = omega[i];
+                let (sn, cs) = if k % RESEED == 0 {
+                    (w * sk).sin_cos()
+                } else {
+                    let (s0, c0) = phasor[i];
+                    let (sr, cr) = rot[i];
+                    (s0 * cr + c0 * sr, c0 * cr - s0 * sr)
+                };
+                phasor[i] = (sn, cs);
                 for (j, c) in coef.iter().enumerate() {
                     let (re, im) = c[i];
+                    let v = re * cs - im * sn;
                     let o = &mut out[j][k];
-                    o.0 += re * cs - im * sn;
-                    o.1 += w * (-re * sn - im * cs);
+                    o[0] += v;
+                    o[1] += w * (-re * sn - im * cs);
+                    o[2] -= w * w * v;
                 }
             }
-            let (wv, dw) = self.taper(sk);
+            let (wv, dw, ddw) = self.taper(sk);
             for track in out.iter_mut() {
-                let (r, dr) = track[k];
-                track[k] = (wv * r, dw * r + wv * dr);
+                let [r, dr, ddr] = track[k];
+                track[k] = [wv * r, dw * r + wv * dr, ddw * r + 2.0 * dw * dr + wv * ddr];
             }
         }
-        (s, out)
+        (ds, out)
     }
 
-    /// The lead-in/lead-out window `w(s)` and `dw/ds` (C2 smoothstep at both ends).
-    fn taper(&self, s: f64) -> (f64, f64) {
+    /// The lead-in/lead-out window `w(s)` with `dw/ds` and `d2w/ds2` (C2 smoothstep at
+    /// both ends).
+    fn taper(&self, s: f64) -> (f64, f64, f64) {
         let l = self.lead_in;
         if l == 0.0 {
-            return (1.0, 0.0);
+            return (1.0, 0.0, 0.0);
         }
         let step = |t: f64| {
             let t = t.clamp(0.0, 1.0);
             (
                 t * t * t * (10.0 - 15.0 * t + 6.0 * t * t),
                 30.0 * t * t * (1.0 - t) * (1.0 - t) / l,
+                60.0 * t * (1.0 - t) * (1.0 - 2.0 * t) / (l * l),
             )
         };
-        let (a, da) = step(s / l);
-        let (b, db) = step((self.length - s) / l);
-        (a * b, da * b - a * db)
+        let (a, da, dda) = step(s / l);
+        // b(s) = step((L - s) / l): its slope changes sign, its curvature does not.
+        let (b, db, ddb) = step((self.length - s) / l);
+        (a * b, da * b - a * db, dda * b - 2.0 * da * db + a * ddb)
     }
 
     pub fn build(&self) -> Iso8608Road {
-        let (s, tracks) = self.generate();
+        let (ds, tracks) = self.generate();
         Iso8608Road {
             start: self.start,
             direction: self.direction,
@@ -313,21 +337,21 @@ impl Iso8608Description {
                 .iter()
                 .zip(tracks)
                 .map(|(band, v)| {
-                    let (h, m) = v.into_iter().unzip();
-                    (*band, Hermite::with_slopes(s.clone(), h, m))
+                    let col = |c: usize| v.iter().map(|p| p[c]).collect::<Vec<f64>>();
+                    (*band, QuinticGrid::new(ds, &col(0), &col(1), &col(2)))
                 })
                 .collect(),
         }
     }
 }
 
-/// A generated random road: one C1 profile per lateral track band.
+/// A generated random road: one C2 profile per lateral track band.
 #[derive(Debug, Clone)]
 pub struct Iso8608Road {
     pub start: f64,
     pub direction: f64,
     pub length: f64,
-    pub tracks: Vec<([f64; 2], Hermite)>,
+    pub tracks: Vec<([f64; 2], QuinticGrid)>,
 }
 
 impl Iso8608Road {
@@ -352,7 +376,129 @@ impl RoadFeature for Iso8608Road {
             dh_dz: 0.0,
         }
     }
-    /// None: the taper makes the road C2 where it meets the ground, and the Hermite
-    /// interpolant is C1 between grid points.
+    /// None: the taper makes the road C2 where it meets the ground, and the quintic
+    /// Hermite interpolant is C2 at the grid points.
     fn kinks(&self, _z: f64, _out: &mut Vec<f64>) {}
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::road::hermite::Hermite;
+    use std::f64::consts::TAU;
+
+    fn class_c(spacing: Option<f64>) -> Iso8608Description {
+        Iso8608Description {
+            class: Some("C".into()),
+            gd_n0: None,
+            waviness: 2.0,
+            band: iso_band(),
+            seed: 7,
+            start: 0.0,
+            direction: 1.0,
+            length: 60.0,
+            lead_in: 5.0,
+            spacing,
+            coherence: 0.3,
+            tracks: vec![[-0.3, 0.3], [-1.8, -1.2]],
+        }
+    }
+
+    /// The interpolated road against the exact sum of cosines halfway between grid points
+    /// (the generator's own exact values on a grid of half the spacing), within the
+    /// quintic Hermite error bound; the cubic Hermite on the same grid errs far more.
+    #[test]
+    fn quintic_road_is_within_its_interpolation_error_bound() {
+        let d = class_c(None);
+        let (ds, coarse) = d.generate();
+        let fine_d = class_c(Some(ds / 2.0));
+        let (ds2, fine) = fine_d.generate();
+        assert_eq!(fine[0].len(), 2 * coarse[0].len() - 1, "{ds} {ds2}");
+        // Hermite error with value, slope and curvature matched at both ends:
+        // f^(6)(xi) / 6! (s - a)^3 (s - b)^3, at the midpoint |.| <= f^(6) ds^6 / (720 * 64).
+        // Per component f^(6) <= |C_i| (2 pi n_i)^6, |C_i| <= A_i (c^(1/4) + sqrt(1 -
+        // sqrt(c))) <= sqrt(2) A_i; summed over components (the taper excluded: only the
+        // interior beyond the lead-ins is checked).
+        let n = d.components();
+        let dn = (d.band[1] - d.band[0]) / n as f64;
+        let bound: f64 = (0..n)
+            .map(|i| {
+                let lo = d.band[0] + i as f64 * dn;
+                let a = (2.0 * d.psd_integral(lo, lo + dn)).sqrt();
+                let k = TAU * (lo + 0.5 * dn);
+                2f64.sqrt() * a * (k * ds).powi(6) / (720.0 * 64.0)
+            })
+            .sum();
+        let road = d.build();
+        for (j, track) in road.tracks.iter().enumerate() {
+            let (mut worst, mut worst_cubic, mut rms) = (0f64, 0f64, 0f64);
+            let pts = &coarse[j];
+            let cubic = Hermite::with_slopes(
+                (0..pts.len()).map(|k| k as f64 * ds).collect(),
+                pts.iter().map(|p| p[0]).collect(),
+                pts.iter().map(|p| p[1]).collect(),
+            );
+            for k in 0..pts.len() - 1 {
+                let s = (k as f64 + 0.5) * ds;
+                let exact = fine[j][2 * k + 1][0];
+                rms += exact * exact;
+                if s < d.lead_in || s > d.length - d.lead_in {
+                    continue;
+                }
+                worst = worst.max((track.1.eval(s).0 - exact).abs());
+                worst_cubic = worst_cubic.max((cubic.eval(s).0 - exact).abs());
+            }
+            let rms = (rms / pts.len() as f64).sqrt();
+            // Plus round-off of the phasor recurrence and the sums, ~1e-14 of the height.
+            assert!(
+                worst <= bound + 1e-13,
+                "track {j}: {worst:.3e} m > bound {bound:.3e} m"
+            );
+            // The bound is of the order of the error (not loose by orders of magnitude:
+            // it adds every component's worst case) and the cubic is ~1000x worse (its
+            // error ~ ds^4 / 384 x h^(4) instead of ds^6 / 46080 x h^(6)). Measured
+            // 2026-12-15: quintic 8.0e-11 / 6.0e-11 m (bound 3.3e-10 m), cubic 8.1e-8 /
+            // 6.1e-8 m, road rms 9.8e-3 / 1.7e-2 m.
+            assert!(worst > bound * 1e-2, "{worst:.3e} vs {bound:.3e}");
+            assert!(
+                worst_cubic > 300.0 * worst,
+                "{worst_cubic:.3e} vs {worst:.3e}"
+            );
+            assert!(worst < 1e-8 * rms, "{worst:.3e} vs rms {rms:.3e}");
+        }
+    }
+
+    /// The grid values agree with a direct evaluation (sine and cosine at every point)
+    /// to round-off: the phasor recurrence does not drift between its reseeds.
+    #[test]
+    fn phasor_recurrence_matches_direct_evaluation() {
+        let d = class_c(None);
+        let (ds, g) = d.generate();
+        let mut one = d.clone();
+        one.tracks.truncate(1);
+        let n = d.components();
+        let dn = (d.band[1] - d.band[0]) / n as f64;
+        // Re-derive the phases as generate does.
+        let mut rng = ChaCha8Rng::seed_from_u64(d.seed);
+        let mut phase = || (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64) * TAU;
+        let common: Vec<f64> = (0..n).map(|_| phase()).collect();
+        let own: Vec<f64> = (0..n).map(|_| phase()).collect();
+        let a2 = d.coherence.sqrt();
+        let (ca, cb) = (a2.sqrt(), (1.0 - a2).sqrt());
+        let mut worst = 0f64;
+        for k in (0..g[0].len()).step_by(37) {
+            let s = k as f64 * ds;
+            let mut r = 0.0;
+            for i in 0..n {
+                let lo = d.band[0] + i as f64 * dn;
+                let a = (2.0 * d.psd_integral(lo, lo + dn)).sqrt();
+                let w = TAU * (lo + 0.5 * dn) * s;
+                r += a * (ca * (w + common[i]).cos() + cb * (w + own[i]).cos());
+            }
+            let (wv, _, _) = d.taper(s);
+            worst = worst.max((wv * r - g[0][k][0]).abs());
+        }
+        // Heights ~1e-2 m from ~200 terms: round-off ~1e-15 m per term.
+        assert!(worst < 1e-12, "{worst:.3e}");
+    }
 }
