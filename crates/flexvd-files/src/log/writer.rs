@@ -5,7 +5,7 @@
 //! (summary, footer) but stays `NAME.partial`, so the previous complete `NAME` survives;
 //! a killed run leaves `NAME.partial` with every flushed chunk readable.
 //!
-//! Chunks are zstd-compressed, at most [`CHUNK_SIZE`], and flushed every [`FLUSH_EVERY`]
+//! Chunks are zstd-compressed (level [`ZSTD_LEVEL`]), at most [`CHUNK_SIZE`], and flushed every [`FLUSH_EVERY`]
 //! samples so that a killed run loses at most that much.
 
 use super::channels::{CHANNELS, Channel, RunStatus};
@@ -20,6 +20,10 @@ use std::path::{Path, PathBuf};
 
 /// Samples between forced chunk flushes (0.5 s of simulated time at 200 Hz).
 pub const FLUSH_EVERY: usize = 100;
+/// zstd level of the chunks. Level 1 rather than zstd's default 3 (measured on the paper
+/// run's log, 2026-12-15, `perf stat -r 10`: process CPU 107 -> 83 ms, wall 119 -> 100 ms,
+/// file 1.43 -> 1.37 MB: on these JSON messages level 1 compresses as well and faster).
+pub const ZSTD_LEVEL: u32 = 1;
 /// Uncompressed chunk size at which the MCAP writer starts a new chunk [bytes].
 pub const CHUNK_SIZE: u64 = 128 * 1024;
 
@@ -81,6 +85,7 @@ impl LogWriter {
         let err = |e| LogError::from_mcap(&partial, "cannot write", e);
         let mut w = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
+            .compression_level(ZSTD_LEVEL)
             .chunk_size(Some(CHUNK_SIZE))
             .profile("")
             .library(library)
