@@ -218,6 +218,21 @@ impl Linearization {
         let z = self.dynamic_stiffness(omega).lu().solve(reduced_force)?;
         Some(self.basis.map(|v| C64::new(v, 0.0)) * z)
     }
+    /// [`Self::harmonic_response`] for several forces at one frequency: one factorization
+    /// of the dynamic stiffness for all of them (the same factor and the same solves, so
+    /// each result equals `harmonic_response`'s bit for bit).
+    pub fn harmonic_responses(
+        &self,
+        omega: f64,
+        reduced_forces: &[DVector<C64>],
+    ) -> Option<Vec<DVector<C64>>> {
+        let lu = self.dynamic_stiffness(omega).lu();
+        let basis = self.basis.map(|v| C64::new(v, 0.0));
+        reduced_forces
+            .iter()
+            .map(|f| lu.solve(f).map(|z| &basis * z))
+            .collect()
+    }
 }
 
 /// One eigensolution `s` of `(s^2 M + s C + K) z = 0`.

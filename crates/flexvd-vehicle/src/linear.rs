@@ -324,6 +324,31 @@ impl LinearAnalysis {
         self.linearization.harmonic_response(w, &force)
     }
 
+    /// [`Self::response_to_road`] for every wheel at `f` (one factorization; each equal to
+    /// `response_to_road`'s bit for bit).
+    pub fn responses_to_road(&self, f: f64) -> Option<Vec<DVector<C64>>> {
+        let w = 2.0 * std::f64::consts::PI * f;
+        let forces: Vec<DVector<C64>> = (0..self.road_height_input.len())
+            .map(|wheel| {
+                self.road_height_input[wheel]
+                    .zip_map(&self.road_rate_input[wheel], |h, r| C64::new(h, w * r))
+            })
+            .collect();
+        self.linearization.harmonic_responses(w, &forces)
+    }
+
+    /// The vertical acceleration FRF of chassis point `seat` from the response `x` to a
+    /// unit road height at `f` [Hz] (what [`Self::seat_acceleration_frf`] returns).
+    pub fn seat_acceleration_of(&self, seat: usize, x: &DVector<C64>, f: f64) -> C64 {
+        let w = 2.0 * std::f64::consts::PI * f;
+        let y: C64 = self.seat_rows[seat]
+            .iter()
+            .zip(x.iter())
+            .map(|(r, v)| v * *r)
+            .sum();
+        y * -(w * w)
+    }
+
     /// FRF from the road height under `wheel` to the vertical acceleration of `marker`
     /// [(m/s^2)/m] at `f` [Hz].
     pub fn vertical_acceleration_frf(&self, wheel: usize, marker: usize, f: f64) -> Option<C64> {
@@ -341,13 +366,7 @@ impl LinearAnalysis {
     /// point `seat` (the vehicle's `seat_points`, elastic part included) [(m/s^2)/m].
     pub fn seat_acceleration_frf(&self, wheel: usize, seat: usize, f: f64) -> Option<C64> {
         let x = self.response_to_road(wheel, f)?;
-        let w = 2.0 * std::f64::consts::PI * f;
-        let y: C64 = self.seat_rows[seat]
-            .iter()
-            .zip(x.iter())
-            .map(|(r, v)| v * *r)
-            .sum();
-        Some(y * -(w * w))
+        Some(self.seat_acceleration_of(seat, &x, f))
     }
 
     /// The modes above [`NEUTRAL_FREQUENCY`].

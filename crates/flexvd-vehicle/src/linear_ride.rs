@@ -89,6 +89,21 @@ pub fn seat_acceleration_psd(
     velocity_x: f64,
     f: f64,
 ) -> Option<f64> {
+    let mut frf = Vec::with_capacity(vehicle.description.wheels.len());
+    for i in 0..vehicle.description.wheels.len() {
+        frf.push(a.seat_acceleration_frf(i, seat, f)?);
+    }
+    Some(psd_of_frfs(vehicle, road, velocity_x, f, &frf))
+}
+
+/// The seat's PSD at `f` from its acceleration FRF per wheel (`frf[i]`, wheel order).
+fn psd_of_frfs(
+    vehicle: &Vehicle,
+    road: &RoadSpectrum,
+    velocity_x: f64,
+    f: f64,
+    frf: &[C64],
+) -> f64 {
     let speed = velocity_x.abs();
     let w = 2.0 * std::f64::consts::PI * f;
     let g_t = road.gd(f / speed) / speed;
@@ -98,8 +113,7 @@ pub fn seat_acceleration_psd(
         let Some(j) = road.tracks.iter().position(|t| z >= t[0] && z <= t[1]) else {
             continue;
         };
-        let h = a.seat_acceleration_frf(i, seat, f)?;
-        per_track[j] += h * C64::from_polar(1.0, w * x / velocity_x);
+        per_track[j] += frf[i] * C64::from_polar(1.0, w * x / velocity_x);
     }
     let mut s = 0.0;
     for (j, aj) in per_track.iter().enumerate() {
@@ -108,7 +122,7 @@ pub fn seat_acceleration_psd(
             s += gamma * (aj * ak.conj()).re;
         }
     }
-    Some(g_t * s)
+    g_t * s
 }
 
 /// `a_w` and r.m.s. of every seat point for the vehicle at `velocity_x` over `road`, with
@@ -144,25 +158,38 @@ pub fn ride_estimate(
         .map(|k| f_lo * (f_hi / f_lo).powf(k as f64 / n as f64))
         .collect();
     let wk = Weighting::new(WeightingKind::Wk);
-    let mut out = Vec::new();
-    for (seat, p) in vehicle.chassis_points.iter().enumerate() {
-        let mut prev: Option<(f64, f64, f64)> = None;
-        let (mut ms_w, mut ms) = (0.0, 0.0);
-        for &f in &grid {
-            let s = seat_acceleration_psd(a, vehicle, seat, road, velocity_x, f)
-                .ok_or_else(|| format!("singular dynamic stiffness at {f} Hz"))?;
-            let sw = wk.magnitude(f).powi(2) * s;
-            if let Some((f0, s0, sw0)) = prev {
-                ms += 0.5 * (s0 + s) * (f - f0);
-                ms_w += 0.5 * (sw0 + sw) * (f - f0);
+    let seats = vehicle.chassis_points.len();
+    // Per seat: the previous grid point (f, S, |Wk|^2 S) and the running integrals.
+    let mut prev: Vec<Option<(f64, f64, f64)>> = vec![None; seats];
+    let mut ms = vec![(0.0, 0.0); seats];
+    let mut frf = vec![C64::new(0.0, 0.0); vehicle.description.wheels.len()];
+    for &f in &grid {
+        // One factorization per frequency for every wheel and seat.
+        let x = a
+            .responses_to_road(f)
+            .ok_or_else(|| format!("singular dynamic stiffness at {f} Hz"))?;
+        for seat in 0..seats {
+            for (i, xi) in x.iter().enumerate() {
+                frf[i] = a.seat_acceleration_of(seat, xi, f);
             }
-            prev = Some((f, s, sw));
+            let s = psd_of_frfs(vehicle, road, velocity_x, f, &frf);
+            let sw = wk.magnitude(f).powi(2) * s;
+            if let Some((f0, s0, sw0)) = prev[seat] {
+                ms[seat].0 += 0.5 * (s0 + s) * (f - f0);
+                ms[seat].1 += 0.5 * (sw0 + sw) * (f - f0);
+            }
+            prev[seat] = Some((f, s, sw));
         }
-        out.push(SeatRide {
+    }
+    let out = vehicle
+        .chassis_points
+        .iter()
+        .zip(&ms)
+        .map(|(p, (ms, ms_w))| SeatRide {
             seat: p.name.clone(),
             a_w: ms_w.sqrt(),
             rms: ms.sqrt(),
-        });
-    }
+        })
+        .collect();
     Ok(out)
 }

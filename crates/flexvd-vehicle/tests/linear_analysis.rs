@@ -227,6 +227,24 @@ fn seat_frf_equals_the_marker_frf_at_the_same_node() {
             }
         }
     }
+    // The batched path of the ride estimate (one factorization per frequency for all
+    // wheels) is the per-wheel path bit for bit: the same factor and the same solves.
+    for f in [0.5, 2.0, 8.0, 20.0] {
+        let all = a.responses_to_road(f).unwrap();
+        for (wheel, x) in all.iter().enumerate() {
+            assert_eq!(
+                x,
+                &a.response_to_road(wheel, f).unwrap(),
+                "wheel {wheel} {f} Hz"
+            );
+            for seat in 0..2 {
+                assert_eq!(
+                    a.seat_acceleration_of(seat, x, f),
+                    a.seat_acceleration_frf(wheel, seat, f).unwrap()
+                );
+            }
+        }
+    }
 }
 
 /// Time-domain a_w of the nonlinear run over the iso-c fixture's class C road (20 s,
