@@ -25,6 +25,10 @@ use nalgebra::{DMatrix, DVector};
 /// mass metric (1e-12 = rows parallel within 1e-6 rad).
 pub const SINGULAR_PIVOT: f64 = 1e-12;
 
+/// The most equations one joint contributes (a fixed joint: 6), the size of the Schur
+/// assembly's stack buffer.
+const MAX_JOINT_ROWS: usize = 6;
+
 /// Stage 1: marker kinematics at `data.q`, `data.qdot` (axes only where a joint needs them).
 pub fn kinematics(model: &Model, data: &mut Data) {
     data.joints_at_valid = false;
@@ -191,7 +195,7 @@ pub fn forward(
             body: body.name.clone(),
         })?;
         let u = &mut norm_u[b];
-        u.fill(0.0);
+        u.as_mut_slice().fill(0.0);
         for a in 0..4 {
             u[EULER_OFFSET + a] = th[a];
         }
@@ -259,7 +263,7 @@ pub fn forward(
     }
 
     // Schur complement from joint pairs sharing a body.
-    schur.fill(0.0);
+    schur.as_mut_slice().fill(0.0);
     for (b, att) in model.attachments.iter().enumerate() {
         let _ = b;
         for &(j1, s1) in att {
@@ -279,16 +283,23 @@ pub fn forward(
                 if r2 > r1 {
                     continue;
                 }
+                // Each entry is the dot product of a row of `jac1` with a column of `y2`,
+                // summed over c in order from 0.0; the `nr` rows' sums run side by side
+                // (column c of the column-major `jac1` is contiguous), the same
+                // arithmetic per entry as one dot product at a time.
                 let (nr, nk) = (jac1.nrows(), jac1.ncols());
                 let ja = jac1.as_slice();
                 for b in 0..y2.ncols() {
                     let yb = &y2.as_slice()[b * nk..(b + 1) * nk];
-                    for a in 0..nr {
-                        let mut acc = 0.0;
-                        for (c, yc) in yb.iter().enumerate() {
-                            acc += ja[c * nr + a] * yc;
+                    let mut acc = [0.0; MAX_JOINT_ROWS];
+                    let acc = &mut acc[..nr];
+                    for (jc, yc) in ja.chunks_exact(nr).zip(yb) {
+                        for (s, j) in acc.iter_mut().zip(jc) {
+                            *s += j * yc;
                         }
-                        schur[(r1 + a, r2 + b)] += acc;
+                    }
+                    for (a, v) in acc.iter().enumerate() {
+                        schur[(r1 + a, r2 + b)] += v;
                     }
                 }
             }
@@ -404,7 +415,7 @@ fn local_solve_interleaved<const M: usize>(
 }
 
 fn check_accelerations(model: &Model, data: &Data) -> Result<(), Failure> {
-    if let Some(i) = data.qddot.iter().position(|v| !v.is_finite()) {
+    if let Some(i) = data.qddot.as_slice().iter().position(|v| !v.is_finite()) {
         return Err(Failure::NonFinite {
             what: format!("acceleration of {}", coordinate_name(model, i)),
         });
@@ -553,4 +564,25 @@ pub fn residuals(model: &Model, data: &Data) -> Residuals {
         r.velocity = r.velocity.max(nd.abs());
     }
     r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::MAX_JOINT_ROWS;
+    use crate::joint::JointKind;
+
+    /// The Schur assembly's stack buffer holds every joint kind's equations (a new kind
+    /// with more would index past it).
+    #[test]
+    fn every_joint_fits_the_schur_buffer() {
+        let kinds = [JointKind::Spherical, JointKind::Revolute, JointKind::Fixed];
+        for k in kinds {
+            // Exhaustive: a new variant fails to compile here until it is listed.
+            match k {
+                JointKind::Spherical | JointKind::Revolute | JointKind::Fixed => {}
+            }
+            assert!(k.n_equations() <= MAX_JOINT_ROWS, "{k:?}");
+        }
+        assert_eq!(JointKind::Fixed.n_equations(), MAX_JOINT_ROWS);
+    }
 }

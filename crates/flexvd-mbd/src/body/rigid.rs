@@ -39,7 +39,7 @@ impl BodyDynamics for RigidBody {
         7
     }
     fn mass_matrix(&self, q: &[f64], m: &mut DMatrix<f64>) {
-        m.fill(0.0);
+        m.as_mut_slice().fill(0.0);
         for i in 0..3 {
             m[(i, i)] = self.mass;
         }
@@ -86,7 +86,7 @@ impl BodyDynamics for RigidBody {
             let bv = rotated_vector_partial(&th, &v);
             out.axes[k] = a * v;
             out.axes_dot[k] = bv * thd;
-            out.jac_axes[k].fill(0.0);
+            out.jac_axes[k].as_mut_slice().fill(0.0);
             out.jac_axes[k].fixed_view_mut::<3, 4>(0, 3).copy_from(&bv);
             out.conv_axes[k] = rotated_vector_partial(&thd, &v) * thd;
         }
@@ -106,7 +106,7 @@ impl BodyDynamics for RigidBody {
         out.position = Vector3::new(q[0], q[1], q[2]) + a * u;
         let bthd = b * thd;
         out.velocity = Vector3::new(qdot[0], qdot[1], qdot[2]) + bthd;
-        out.jac_pos.fill(0.0);
+        out.jac_pos.as_mut_slice().fill(0.0);
         out.jac_pos
             .fixed_view_mut::<3, 3>(0, 0)
             .copy_from(&Matrix3::identity());

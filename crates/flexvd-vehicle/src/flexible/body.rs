@@ -76,7 +76,7 @@ impl BodyDynamics for FlexibleBody {
         let a = rotation_matrix(&th);
         let ak = rotation_partials(&th);
         let (st, u) = self.first_second_moments(p);
-        mm.fill(0.0);
+        mm.as_mut_slice().fill(0.0);
         for i in 0..3 {
             mm[(i, i)] = self.mass;
         }
@@ -261,7 +261,7 @@ impl BodyDynamics for FlexibleBody {
             let bv = rotated_vector_partial(&th, &v);
             out.axes[k] = a * v;
             out.axes_dot[k] = bv * thd + a * v_rate;
-            out.jac_axes[k].fill(0.0);
+            out.jac_axes[k].as_mut_slice().fill(0.0);
             out.jac_axes[k].fixed_view_mut::<3, 4>(0, 3).copy_from(&bv);
             for ai in 0..nm {
                 let c = a * self.rot_rows(m, ai).cross(&v0);
@@ -282,7 +282,7 @@ impl BodyDynamics for FlexibleBody {
         let a = rotation_matrix(&th);
         let mut u = m.point;
         let mut u_rate = Vector3::zeros();
-        out.jac_pos.fill(0.0);
+        out.jac_pos.as_mut_slice().fill(0.0);
         for ai in 0..nm {
             let t = self.marker_rows(m, ai);
             u += t * p[ai];
