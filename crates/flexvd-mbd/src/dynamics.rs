@@ -292,13 +292,13 @@ pub fn forward(
                 for b in 0..y2.ncols() {
                     let yb = &y2.as_slice()[b * nk..(b + 1) * nk];
                     let mut acc = [0.0; MAX_JOINT_ROWS];
-                    let acc = &mut acc[..nr];
-                    for (jc, yc) in ja.chunks_exact(nr).zip(yb) {
-                        for (s, j) in acc.iter_mut().zip(jc) {
-                            *s += j * yc;
-                        }
+                    if nr == 5 {
+                        // A revolute joint's rows: a copy compiled for that size.
+                        rows_dot::<5>(ja, yb, &mut acc);
+                    } else {
+                        rows_dot_dyn(ja, yb, &mut acc[..nr]);
                     }
-                    for (a, v) in acc.iter().enumerate() {
+                    for (a, v) in acc[..nr].iter().enumerate() {
                         schur[(r1 + a, r2 + b)] += v;
                     }
                 }
@@ -355,6 +355,26 @@ pub fn forward(
     }
     data.factor_valid = true;
     check_accelerations(model, data)
+}
+
+/// `acc[a] += sum_c j[c * N + a] y[c]` for the `N` rows of the column-major `j` (`N x
+/// y.len()`), the sum over c in order: each entry the operations of one dot product.
+#[inline(always)]
+fn rows_dot<const N: usize>(j: &[f64], y: &[f64], acc: &mut [f64; MAX_JOINT_ROWS]) {
+    for (jc, yc) in j.chunks_exact(N).zip(y) {
+        for a in 0..N {
+            acc[a] += jc[a] * yc;
+        }
+    }
+}
+
+/// [`rows_dot`] for any number of rows (`acc.len()`).
+fn rows_dot_dyn(j: &[f64], y: &[f64], acc: &mut [f64]) {
+    for (jc, yc) in j.chunks_exact(acc.len()).zip(y) {
+        for (s, v) in acc.iter_mut().zip(jc) {
+            *s += v * yc;
+        }
+    }
 }
 
 /// Solve the body's normalization-condensed system in place: on entry `x = f`, on exit
