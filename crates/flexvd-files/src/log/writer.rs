@@ -6,7 +6,15 @@
 //! a killed run leaves `NAME.partial` with every flushed chunk readable.
 //!
 //! Chunks are zstd-compressed (level [`ZSTD_LEVEL`]), at most [`CHUNK_SIZE`], and flushed every [`FLUSH_EVERY`]
-//! samples so that a killed run loses at most that much.
+//! samples so that a killed run loses at most that much (plus the samples still queued
+//! for the writer thread, at most [`QUEUED_SAMPLES`]).
+//!
+//! The MCAP records are written on a writer thread: the run hands over each sample's
+//! encoded messages and goes on (mcap's chunk writing and the copy into zstd's input were
+//! ~7 % of the run's thread; zstd compresses on its own worker threads as before). The
+//! records, their order and so the file's bytes are the same as when written in line. A
+//! write error stops the thread; the run learns of it at the next sample it hands over,
+//! with the error's cause, and the log keeps what was flushed.
 
 use super::channels::{CHANNELS, Channel, RunStatus};
 use super::error::LogError;
@@ -17,6 +25,8 @@ use std::collections::BTreeMap;
 use std::fs::{File, OpenOptions};
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
+use std::sync::mpsc::{SyncSender, sync_channel};
+use std::thread::JoinHandle;
 
 /// Samples between forced chunk flushes (0.5 s of simulated time at 200 Hz).
 pub const FLUSH_EVERY: usize = 100;
@@ -27,6 +37,84 @@ pub const ZSTD_LEVEL: u32 = 1;
 /// Uncompressed chunk size at which the MCAP writer starts a new chunk [bytes].
 pub const CHUNK_SIZE: u64 = 128 * 1024;
 
+/// Samples handed to the writer thread and not yet written, at most (the run waits beyond).
+pub const QUEUED_SAMPLES: usize = 32;
+
+type McapWriter = mcap::Writer<BufWriter<File>>;
+
+/// What the writer thread does, in order.
+enum Job {
+    Message {
+        channel_id: u16,
+        sequence: u32,
+        ns: u64,
+        data: Vec<u8>,
+    },
+    Flush,
+}
+
+/// The writer thread: it owns the MCAP writer until the log is finished or dropped.
+struct Worker {
+    tx: SyncSender<Vec<Job>>,
+    handle: JoinHandle<Result<McapWriter, LogError>>,
+}
+
+impl Worker {
+    fn spawn(mut w: McapWriter, partial: PathBuf) -> Result<Self, LogError> {
+        let (tx, rx) = sync_channel::<Vec<Job>>(QUEUED_SAMPLES);
+        let path = partial.clone();
+        let handle = std::thread::Builder::new()
+            .name("mcap-writer".into())
+            .spawn(move || {
+                let err = |e| LogError::from_mcap(&partial, "cannot write", e);
+                for batch in rx {
+                    for job in batch {
+                        match job {
+                            Job::Message {
+                                channel_id,
+                                sequence,
+                                ns,
+                                data,
+                            } => w
+                                .write_to_known_channel(
+                                    &MessageHeader {
+                                        channel_id,
+                                        sequence,
+                                        log_time: ns,
+                                        publish_time: ns,
+                                    },
+                                    &data,
+                                )
+                                .map_err(err)?,
+                            Job::Flush => w.flush().map_err(err)?,
+                        }
+                    }
+                }
+                Ok(w)
+            })
+            .map_err(|source| LogError::Io {
+                path,
+                action: "cannot start the log writer thread".into(),
+                source,
+            })?;
+        Ok(Self { tx, handle })
+    }
+
+    /// Closes the queue and waits for the thread: the writer back, or the error that
+    /// stopped it.
+    fn join(self, partial: &Path) -> Result<McapWriter, LogError> {
+        drop(self.tx);
+        match self.handle.join() {
+            Ok(r) => r,
+            Err(_) => Err(LogError::Io {
+                path: partial.to_owned(),
+                action: "cannot write".into(),
+                source: std::io::Error::other("the log writer thread panicked"),
+            }),
+        }
+    }
+}
+
 /// `NAME.partial` beside `NAME`: where a run writes until it completes.
 pub fn partial_path(path: &Path) -> PathBuf {
     let mut name = path.file_name().unwrap_or_default().to_os_string();
@@ -35,7 +123,10 @@ pub fn partial_path(path: &Path) -> PathBuf {
 }
 
 pub struct LogWriter {
-    writer: Option<mcap::Writer<BufWriter<File>>>,
+    /// `None` after `finish`, or after the writer thread stopped on an error.
+    worker: Option<Worker>,
+    /// The current sample's messages, handed over at `end_sample`.
+    batch: Vec<Job>,
     /// The `.partial` file's handle that holds the lock (the writer has a duplicate).
     lock: File,
     path: PathBuf,
@@ -109,7 +200,8 @@ impl LogWriter {
             .map_err(err)?;
         }
         Ok(Self {
-            writer: Some(w),
+            worker: Some(Worker::spawn(w, partial.clone())?),
+            batch: Vec::new(),
             lock,
             path: path.to_owned(),
             partial,
@@ -138,30 +230,50 @@ impl LogWriter {
     pub fn put_encoded(&mut self, channel: Channel, t: f64, data: &[u8]) -> Result<(), LogError> {
         let ns = (t.max(0.0) * 1e9).round() as u64;
         self.seq += 1;
-        let w = self.writer.as_mut().expect("put after finish");
-        w.write_to_known_channel(
-            &MessageHeader {
-                channel_id: self.channels[channel as usize],
-                sequence: self.seq,
-                log_time: ns,
-                publish_time: ns,
-            },
-            data,
-        )
-        .map_err(|e| LogError::from_mcap(&self.partial, "cannot write", e))
+        self.batch.push(Job::Message {
+            channel_id: self.channels[channel as usize],
+            sequence: self.seq,
+            ns,
+            data: data.to_vec(),
+        });
+        Ok(())
     }
 
-    /// Marks the end of one output sample (all its channels written); flushes a chunk every
-    /// [`FLUSH_EVERY`] samples.
+    /// Marks the end of one output sample (all its channels written) and hands it to the
+    /// writer thread; a chunk is flushed every [`FLUSH_EVERY`] samples. An error of the
+    /// writer thread (e.g. a full disk) comes back here.
     pub fn end_sample(&mut self) -> Result<(), LogError> {
         self.since_flush += 1;
         if self.since_flush >= FLUSH_EVERY {
             self.since_flush = 0;
-            let w = self.writer.as_mut().expect("end_sample after finish");
-            w.flush()
-                .map_err(|e| LogError::from_mcap(&self.partial, "cannot write", e))?;
+            self.batch.push(Job::Flush);
         }
-        Ok(())
+        self.hand_over()
+    }
+
+    /// Sends the pending messages to the writer thread; if it has stopped, its error.
+    fn hand_over(&mut self) -> Result<(), LogError> {
+        let batch = std::mem::take(&mut self.batch);
+        let Some(worker) = self.worker.as_ref() else {
+            return Err(self.stopped());
+        };
+        if worker.tx.send(batch).is_ok() {
+            return Ok(());
+        }
+        // The thread returned (only on an error): collect it.
+        let worker = self.worker.take().expect("checked above");
+        match worker.join(&self.partial) {
+            Err(e) => Err(e),
+            Ok(_) => Err(self.stopped()),
+        }
+    }
+
+    fn stopped(&self) -> LogError {
+        LogError::Io {
+            path: self.partial.clone(),
+            action: "cannot write".into(),
+            source: std::io::Error::other("the log writer stopped after an earlier error"),
+        }
     }
 
     /// Writes the final status and the summary section, syncs the file, and (for a
@@ -172,7 +284,9 @@ impl LogWriter {
             t,
             &json!({"t": t, "status": status.as_str(), "message": message}),
         )?;
-        let mut w = self.writer.take().expect("finish once");
+        self.hand_over()?;
+        let worker = self.worker.take().ok_or_else(|| self.stopped())?;
+        let mut w = worker.join(&self.partial)?;
         let werr = |e| LogError::from_mcap(&self.partial, "cannot write", e);
         w.finish().map_err(werr)?;
         w.into_inner().into_inner().map_err(|e| LogError::Io {
@@ -194,5 +308,15 @@ impl LogWriter {
             source,
         })?;
         Ok(self.path.clone())
+    }
+}
+
+impl Drop for LogWriter {
+    /// A log dropped without `finish` (a run stopped by a write error): the thread
+    /// writes what it was handed and the MCAP writer closes the file as it did in line.
+    fn drop(&mut self) {
+        if let Some(w) = self.worker.take() {
+            let _ = w.join(&self.partial);
+        }
     }
 }
