@@ -17,8 +17,9 @@
 //! - a lead-in and lead-out: `h = w(s) r(s)` with the C2 smoothstep
 //!   `w = 10 t^3 - 15 t^4 + 6 t^5` over `lead_in` metres at each end, so the road leaves
 //!   and rejoins the ground with zero height, slope and curvature: no kinks anywhere;
-//! - `h`, `dh/ds` and `d2h/ds2` are computed exactly on a grid of spacing `ds` (default
-//!   `1 / (16 n_hi)`) and interpolated between by quintic Hermite (C2; error below
+//! - `h`, `dh/ds` and `d2h/ds2` are computed exactly (to round-off, by a chirp-z
+//!   transform: [`chirp_z`]) on a grid of spacing `ds` (default `1 / (16 n_hi)`) and
+//!   interpolated between by quintic Hermite (C2; error below
 //!   1e-8 of the road's rms for 16 points per wavelength, ~1000x below the cubic's, see
 //!   the unit test).
 //!   C2 rather than C1 for the integrator: a cubic's curvature jumps at every grid point
@@ -28,14 +29,17 @@ use super::hermite::QuinticGrid;
 use super::{Height, RoadFeature};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
+use rustfft::num_complex::Complex64 as C64;
 use serde::Deserialize;
 
 /// ISO 8608 reference spatial frequency [cycles/m].
 pub const N0: f64 = 0.1;
-/// Largest grid (points per track) and work (components x points) a description may ask
-/// for: beyond, the description is rejected rather than allocated.
+/// Largest grid (points per track) and number of components a description may ask for:
+/// beyond, the description is rejected rather than allocated. The generation costs
+/// O((components + points) log) (chirp-z transform) and holds O(components + block) at a
+/// time besides the grid: 1e6 components is ~100 MB of work buffers.
 pub const MAX_POINTS: usize = 10_000_000;
-pub const MAX_WORK: f64 = 4e9;
+pub const MAX_COMPONENTS: usize = 1_000_000;
 /// Accepted reference PSD `Gd(n0)`: ISO 8608's classes span 1.6e-5 (A) to 0.26 m^3 (H);
 /// four decades of margin below A, a factor 40 above H.
 pub const GD_N0: flexvd_files::Range = flexvd_files::Range::new(1e-9, 10.0, "m^3");
@@ -195,13 +199,13 @@ impl Iso8608Description {
                 ),
             ));
         }
-        let work = points * self.components() as f64;
-        if work > MAX_WORK {
+        if self.components() > MAX_COMPONENTS {
             return Err((
                 "band",
                 format!(
-                    "{} cosines x {points:.0} points = {work:.1e}: expected at most {MAX_WORK:.0e} (shorten the road or narrow the band)",
-                    self.components()
+                    "{} cosines over [{lo}, {hi}] cycles/m and {} m: expected at most {MAX_COMPONENTS} (shorten the road or narrow the band)",
+                    self.components(),
+                    self.length
                 ),
             ));
         }
@@ -267,40 +271,39 @@ impl Iso8608Description {
         let m = (self.length / ds).ceil() as usize;
         let ds = self.length / m as f64;
         let mut out = vec![vec![[0.0; 3]; m + 1]; self.tracks.len()];
-        // Per component, e^{i w s_k} by rotation from grid point to grid point (one complex
-        // product instead of a sine and cosine per point), re-seeded exactly every
-        // `RESEED` points: the product's rounding drifts by ~1e-16 per point, so between
-        // seeds the phase error stays below ~1e-14 rad.
-        const RESEED: usize = 64;
+        // r(s_k) = Re sum_i C_i e^{j w_i s_k}, w_i = w_0 + i dw, s_k = k ds: the base phasor
+        // e^{j w_0 s_k} times a sum over i of C_i z^{i k}, z = e^{j dw ds}: a chirp-z
+        // transform, O((N + m) log) instead of the N m cosines of the direct sum. The
+        // slope and curvature are the same sums over C_i (j w_i) and C_i (-w_i^2).
+        let w0 = TAU * freq[0];
         let omega: Vec<f64> = freq.iter().map(|f| TAU * f).collect();
-        let rot: Vec<(f64, f64)> = omega.iter().map(|w| (w * ds).sin_cos()).collect();
-        let mut phasor: Vec<(f64, f64)> = vec![(0.0, 1.0); n];
-        for k in 0..=m {
-            let sk = k as f64 * ds;
-            for i in 0..n {
-                let w = omega[i];
-                let (sn, cs) = if k % RESEED == 0 {
-                    (w * sk).sin_cos()
-                } else {
-                    let (s0, c0) = phasor[i];
-                    let (sr, cr) = rot[i];
-                    (s0 * cr + c0 * sr, c0 * cr - s0 * sr)
-                };
-                phasor[i] = (sn, cs);
-                for (j, c) in coef.iter().enumerate() {
-                    let (re, im) = c[i];
-                    let v = re * cs - im * sn;
-                    let o = &mut out[j][k];
-                    o[0] += v;
-                    o[1] += w * (-re * sn - im * cs);
-                    o[2] -= w * w * v;
+        let theta = TAU * dn * ds;
+        for (j, c) in coef.iter().enumerate() {
+            let sets: Vec<Vec<C64>> = (0..3)
+                .map(|d| {
+                    c.iter()
+                        .zip(&omega)
+                        .map(|(&(re, im), &w)| {
+                            let ci = C64::new(re, im);
+                            match d {
+                                0 => ci,
+                                1 => ci * C64::new(0.0, w),
+                                _ => ci * -(w * w),
+                            }
+                        })
+                        .collect()
+                })
+                .collect();
+            let track = &mut out[j];
+            chirp_z(&sets, theta, m + 1, |k0, block| {
+                for (kb, o) in track[k0..k0 + block[0].len()].iter_mut().enumerate() {
+                    let sk = (k0 + kb) as f64 * ds;
+                    let base = C64::from_polar(1.0, w0 * sk);
+                    let [r, dr, ddr] = [0, 1, 2].map(|d| (base * block[d][kb]).re);
+                    let (wv, dw, ddw) = self.taper(sk);
+                    *o = [wv * r, dw * r + wv * dr, ddw * r + 2.0 * dw * dr + wv * ddr];
                 }
-            }
-            let (wv, dw, ddw) = self.taper(sk);
-            for track in out.iter_mut() {
-                let [r, dr, ddr] = track[k];
-                track[k] = [wv * r, dw * r + wv * dr, ddw * r + 2.0 * dw * dr + wv * ddr];
-            }
+            });
         }
         (ds, out)
     }
@@ -342,6 +345,63 @@ impl Iso8608Description {
                 })
                 .collect(),
         }
+    }
+}
+
+/// `y[d][k] = sum_i c[d][i] z^(i k)`, `z = e^{j theta}`, `k = 0..count`, for each
+/// coefficient set `c[d]` (equal lengths), handed to `emit(k0, y[..][k0..k0 + len])`
+/// block by block (memory O(N + block), not O(count)): Bluestein's chirp-z transform (L. Bluestein,
+/// "A linear filtering approach to the computation of discrete Fourier transform", IEEE
+/// Trans. Audio Electroacoust. 18(4), 1970), `i k = (i^2 + k^2 - (k - i)^2) / 2`, so the
+/// sum is a convolution done by FFTs (rustfft). In blocks of outputs: block `k0..k0 + b`
+/// is the transform of `c_i z^(i k0)` with `k < b`, which keeps the chirp's phases
+/// `theta k^2 / 2` below ~1e4 rad (rounding ~1e-12 rad). Written here: rustfft has the
+/// FFT, not the chirp-z transform.
+fn chirp_z(c: &[Vec<C64>], theta: f64, count: usize, mut emit: impl FnMut(usize, &[Vec<C64>])) {
+    let n = c.first().map_or(0, Vec::len);
+    if n == 0 || count == 0 {
+        return;
+    }
+    let chirp = |x: f64| C64::from_polar(1.0, 0.5 * theta * x * x);
+    let max_block = ((2e4 / theta.abs().max(1e-300)).sqrt() as usize).clamp(64, 1 << 20);
+    let b = count.min(max_block);
+    let p = (n + b - 1).next_power_of_two();
+    let mut planner = rustfft::FftPlanner::<f64>::new();
+    let (fwd, inv) = (planner.plan_fft_forward(p), planner.plan_fft_inverse(p));
+    // The kernel v_q = conj(chirp(q)) for q = -(n-1)..b-1, stored circularly.
+    let mut v = vec![C64::new(0.0, 0.0); p];
+    for q in 0..b {
+        v[q] = chirp(q as f64).conj();
+    }
+    for q in 1..n {
+        v[p - q] = chirp(q as f64).conj();
+    }
+    fwd.process(&mut v);
+    let scale = 1.0 / p as f64;
+    let mut work = vec![C64::new(0.0, 0.0); p];
+    let mut y = vec![vec![C64::new(0.0, 0.0); b]; c.len()];
+    let mut k0 = 0;
+    while k0 < count {
+        let len = b.min(count - k0);
+        // z^(i k0) for this block (theta k0 <= ~2 pi dn L: small arguments).
+        let shift = theta * k0 as f64;
+        for (d, cd) in c.iter().enumerate() {
+            work.fill(C64::new(0.0, 0.0));
+            for (i, ci) in cd.iter().enumerate() {
+                work[i] = ci * C64::from_polar(1.0, shift * i as f64) * chirp(i as f64);
+            }
+            fwd.process(&mut work);
+            for (w, vq) in work.iter_mut().zip(&v) {
+                *w *= vq * scale;
+            }
+            inv.process(&mut work);
+            y[d].truncate(len);
+            for (k, yk) in y[d].iter_mut().enumerate() {
+                *yk = chirp(k as f64) * work[k];
+            }
+        }
+        emit(k0, &y);
+        k0 += len;
     }
 }
 
@@ -449,7 +509,7 @@ mod tests {
                 worst_cubic = worst_cubic.max((cubic.eval(s).0 - exact).abs());
             }
             let rms = (rms / pts.len() as f64).sqrt();
-            // Plus round-off of the phasor recurrence and the sums, ~1e-14 of the height.
+            // Plus round-off of the chirp-z generation, ~1e-12 of the height.
             assert!(
                 worst <= bound + 1e-13,
                 "track {j}: {worst:.3e} m > bound {bound:.3e} m"
@@ -468,37 +528,106 @@ mod tests {
         }
     }
 
-    /// The grid values agree with a direct evaluation (sine and cosine at every point)
-    /// to round-off: the phasor recurrence does not drift between its reseeds.
+    /// The grid values (height, slope, curvature of both tracks) agree with a direct
+    /// evaluation of the sum of cosines and its derivatives, on a road long enough for
+    /// several chirp-z blocks: the transform computes the defining sum.
     #[test]
-    fn phasor_recurrence_matches_direct_evaluation() {
-        let d = class_c(None);
+    fn chirp_z_generation_matches_direct_evaluation() {
+        let mut d = class_c(None);
+        d.length = 400.0;
         let (ds, g) = d.generate();
-        let mut one = d.clone();
-        one.tracks.truncate(1);
         let n = d.components();
         let dn = (d.band[1] - d.band[0]) / n as f64;
+        // Several blocks: the block length is sqrt(2e4 / theta) outputs.
+        let theta = TAU * dn * ds;
+        assert!(
+            g[0].len() as f64 > 2.0 * (2e4 / theta).sqrt(),
+            "{} points",
+            g[0].len()
+        );
         // Re-derive the phases as generate does.
         let mut rng = ChaCha8Rng::seed_from_u64(d.seed);
         let mut phase = || (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64) * TAU;
         let common: Vec<f64> = (0..n).map(|_| phase()).collect();
-        let own: Vec<f64> = (0..n).map(|_| phase()).collect();
+        let own: Vec<Vec<f64>> = (0..2).map(|_| (0..n).map(|_| phase()).collect()).collect();
         let a2 = d.coherence.sqrt();
         let (ca, cb) = (a2.sqrt(), (1.0 - a2).sqrt());
-        let mut worst = 0f64;
-        for k in (0..g[0].len()).step_by(37) {
+        let mut worst = [0f64; 3];
+        let mut scale = [0f64; 3];
+        for k in (0..g[0].len()).step_by(53) {
             let s = k as f64 * ds;
-            let mut r = 0.0;
-            for i in 0..n {
-                let lo = d.band[0] + i as f64 * dn;
-                let a = (2.0 * d.psd_integral(lo, lo + dn)).sqrt();
-                let w = TAU * (lo + 0.5 * dn) * s;
-                r += a * (ca * (w + common[i]).cos() + cb * (w + own[i]).cos());
+            for (j, own) in own.iter().enumerate() {
+                let (mut r, mut dr, mut ddr) = (0.0, 0.0, 0.0);
+                for i in 0..n {
+                    let lo = d.band[0] + i as f64 * dn;
+                    let a = (2.0 * d.psd_integral(lo, lo + dn)).sqrt();
+                    let w = TAU * (lo + 0.5 * dn);
+                    let (p, q) = (w * s + common[i], w * s + own[i]);
+                    r += a * (ca * p.cos() + cb * q.cos());
+                    dr -= a * w * (ca * p.sin() + cb * q.sin());
+                    ddr -= a * w * w * (ca * p.cos() + cb * q.cos());
+                }
+                let (wv, dw, ddw) = d.taper(s);
+                let exact = [wv * r, dw * r + wv * dr, ddw * r + 2.0 * dw * dr + wv * ddr];
+                for c in 0..3 {
+                    worst[c] = worst[c].max((exact[c] - g[j][k][c]).abs());
+                    scale[c] = scale[c].max(exact[c].abs());
+                }
             }
-            let (wv, _, _) = d.taper(s);
-            worst = worst.max((wv * r - g[0][k][0]).abs());
         }
-        // Heights ~1e-2 m from ~200 terms: round-off ~1e-15 m per term.
-        assert!(worst < 1e-12, "{worst:.3e}");
+        // Round-off: ~1100 terms of the sums, the FFTs' ~log2(P) eps relative error and
+        // the chirp phases' ~1e-12 rad: ~1e-12 of each quantity's size. Measured
+        // 2026-12-15: 1.0e-12 / 8.7e-13 / 9.0e-13 of the largest height / slope /
+        // curvature (4.5e-14 m, 5.3e-14, 5.6e-13 1/m); the bound has a 10x margin.
+        for c in 0..3 {
+            assert!(
+                worst[c] < 1e-11 * scale[c],
+                "{c}: {:.3e} of {:.3e}",
+                worst[c],
+                scale[c]
+            );
+        }
+    }
+
+    /// A road too long for the generator is refused with the field and the count; a 10 km
+    /// road (refused by the direct sum's work limit before the chirp-z generation: 2.8e4
+    /// cosines x 4.5e5 points) is generated, and its sample variance over 10 km matches
+    /// the integral of Gd (the long road's estimate is much tighter than a short one's).
+    #[test]
+    fn long_roads_are_generated_and_too_long_ones_refused() {
+        let mut d = class_c(Some(0.25 / 2.83));
+        d.length = 4e5;
+        let (field, msg) = d.validate().unwrap_err();
+        assert_eq!(field, "band");
+        assert!(
+            msg.contains("cosines") && msg.contains("at most 1000000"),
+            "{msg}"
+        );
+
+        let mut d = class_c(None);
+        d.length = 10_000.0;
+        d.validate().unwrap();
+        let (ds, g) = d.generate();
+        let inner: Vec<f64> = g[0]
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| {
+                let s = *k as f64 * ds;
+                s > d.lead_in && s < d.length - d.lead_in
+            })
+            .map(|(_, p)| p[0])
+            .collect();
+        let mean = inner.iter().sum::<f64>() / inner.len() as f64;
+        let var = inner.iter().map(|h| (h - mean).powi(2)).sum::<f64>() / inner.len() as f64;
+        let exact = d.psd_integral(d.band[0], d.band[1]);
+        // One realization: the variance is dominated by the longest waves (n_lo = 0.011
+        // cycles/m, ~110 of them in 10 km), so its relative scatter is ~1/sqrt(110) ~ 10 %;
+        // 30 % is three of those. Measured 2026-12-15 (seed 7): 2.217e-4 vs 2.318e-4 m^2
+        // (ratio 0.956).
+        assert!(
+            (var / exact - 1.0).abs() < 0.3,
+            "variance {var:.4e} vs integral of Gd {exact:.4e}"
+        );
+        assert!(g.iter().flatten().flatten().all(|v| v.is_finite()));
     }
 }
