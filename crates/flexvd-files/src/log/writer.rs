@@ -177,6 +177,10 @@ impl LogWriter {
         let mut w = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             .compression_level(ZSTD_LEVEL)
+            // Compression on the writer thread itself, not on zstd worker threads: the
+            // run and the writer then use the two cores without oversubscribing them
+            // (paper run, process wall 63-65 -> 58-61 ms; the bytes are the same).
+            .compression_threads(0)
             .chunk_size(Some(CHUNK_SIZE))
             .profile("")
             .library(library)
