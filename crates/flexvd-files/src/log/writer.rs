@@ -11,7 +11,7 @@
 //!
 //! The MCAP records are written on a writer thread: the run hands over each sample's
 //! encoded messages and goes on (mcap's chunk writing and the copy into zstd's input were
-//! ~7 % of the run's thread; zstd compresses on its own worker threads as before). The
+//! ~7 % of the run's thread), and zstd compresses there too, without worker threads. The
 //! records, their order and so the file's bytes are the same as when written in line. A
 //! write error stops the thread; the run learns of it at the next sample it hands over,
 //! with the error's cause, and the log keeps what was flushed.
