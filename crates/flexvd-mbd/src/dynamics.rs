@@ -1,6 +1,9 @@
 //! The equations of motion (docs/theory.md sec. 5, paper eqn 46) as named stages over
 //! `(model, data)`: `kinematics` (markers), `constraints` (joints), `forward` (mass
 //! matrices, forces, the augmented solve). Also energy and constraint residuals.
+//! `forward`'s own stages are functions of their own, for reading and profiling:
+//! `factor_bodies`, `constrained_solves`, `assemble_schur`, `constraint_rhs`,
+//! `solve_multipliers`, `back_substitute`.
 //!
 //! Augmented solve, exploiting the body-block structure: per body the mass block is
 //! factored with its own Euler-parameter normalization condensed locally (the block
@@ -153,26 +156,41 @@ pub fn forward(
         constraints(model, data);
     }
     assemble_forces(model, data)?;
+    factor_bodies(model, data, baumgarte)?;
+    if model.n_c == 0 {
+        data.factor_valid = true;
+        return check_accelerations(model, data);
+    }
+    constrained_solves(model, data);
+    assemble_schur(model, data);
+    constraint_rhs(model, data, baumgarte);
+    solve_multipliers(model, data)?;
+    back_substitute(model, data);
+    data.factor_valid = true;
+    check_accelerations(model, data)
+}
+
+/// Per body: factor `M + k c c^T`, condense the Euler-parameter normalization, and the
+/// free accelerations (no joint forces) into `qddot`.
+// Not inlined: a stage of its own in profiles.
+#[inline(never)]
+fn factor_bodies(
+    model: &Model,
+    data: &mut Data,
+    baumgarte: Option<(f64, f64)>,
+) -> Result<(), Failure> {
     let Data {
         q,
         qdot,
         qddot,
-        lambda,
-        joints,
         generalized_forces,
         mass_factor,
         norm_u,
         norm_sigma,
-        y_i,
-        y_j,
-        schur,
-        rhs_c,
-        scratch,
         ..
     } = data;
     let (qs, qds) = (q.as_slice(), qdot.as_slice());
     let gf = generalized_forces.as_slice();
-
     // Per body: factor M + k c c^T, condense the normalization, free accelerations.
     let qdd = qddot.as_mut_slice();
     for (b, body) in model.bodies.iter().enumerate() {
@@ -215,12 +233,26 @@ pub fn forward(
         debug_assert_eq!(x.len(), n);
     }
 
-    if model.n_c == 0 {
-        data.factor_valid = true;
-        return check_accelerations(model, data);
-    }
+    Ok(())
+}
 
-    // P J^T per joint side.
+/// `P J^T` per joint side (`P` the body's normalization-condensed inverse mass): the
+/// columns of `y_i`, `y_j`.
+// Not inlined: a stage of its own in profiles.
+#[inline(never)]
+fn constrained_solves(model: &Model, data: &mut Data) {
+    let Data {
+        q,
+        joints,
+        mass_factor,
+        norm_u,
+        norm_sigma,
+        y_i,
+        y_j,
+        scratch,
+        ..
+    } = data;
+    let qs = q.as_slice();
     for (jk, jt) in model.joints.iter().enumerate() {
         for side in [Side::I, Side::J] {
             let (body, jac, y) = match side {
@@ -261,8 +293,20 @@ pub fn forward(
             );
         }
     }
+}
 
-    // Schur complement from joint pairs sharing a body.
+/// The Schur complement `S = J P J^T` (lower triangle) from the joint pairs that share a
+/// body.
+// Not inlined: a stage of its own in profiles.
+#[inline(never)]
+fn assemble_schur(model: &Model, data: &mut Data) {
+    let Data {
+        joints,
+        y_i,
+        y_j,
+        schur,
+        ..
+    } = data;
     schur.as_mut_slice().fill(0.0);
     for (b, att) in model.attachments.iter().enumerate() {
         let _ = b;
@@ -305,7 +349,19 @@ pub fn forward(
             }
         }
     }
-    // Right side J a_free - gamma (with Baumgarte terms).
+}
+
+/// The right side `J a_free - gamma` (with the Baumgarte terms) into `rhs_c`.
+// Not inlined: a stage of its own in profiles.
+#[inline(never)]
+fn constraint_rhs(model: &Model, data: &mut Data, baumgarte: Option<(f64, f64)>) {
+    let Data {
+        qddot,
+        joints,
+        rhs_c,
+        ..
+    } = data;
+    let qdd = qddot.as_slice();
     for (jk, jt) in model.joints.iter().enumerate() {
         let js = &joints[jk];
         for e in 0..jt.n_equations() {
@@ -329,6 +385,22 @@ pub fn forward(
             rhs_c[jt.row + e] = v;
         }
     }
+}
+
+/// Factor `S` and solve for the multipliers (`rhs_c` and `lambda`); a singular `S`
+/// names the redundant joints.
+// Not inlined: a stage of its own in profiles.
+#[inline(never)]
+fn solve_multipliers(model: &Model, data: &mut Data) -> Result<(), Failure> {
+    let Data {
+        lambda,
+        joints,
+        y_i,
+        y_j,
+        schur,
+        rhs_c,
+        ..
+    } = data;
     if let Err(row) = cholesky_in_place(schur, SINGULAR_PIVOT) {
         return Err(singular_report(
             model,
@@ -338,7 +410,21 @@ pub fn forward(
     }
     cholesky_solve_in_place(schur, rhs_c);
     lambda.as_mut_slice().copy_from_slice(rhs_c);
-    // qddot = a_free - sum P J^T lambda.
+    Ok(())
+}
+
+/// `qddot = a_free - sum P J^T lambda`.
+// Not inlined: a stage of its own in profiles.
+#[inline(never)]
+fn back_substitute(model: &Model, data: &mut Data) {
+    let Data {
+        qddot,
+        y_i,
+        y_j,
+        rhs_c,
+        ..
+    } = data;
+    let qdd = qddot.as_mut_slice();
     for (jk, jt) in model.joints.iter().enumerate() {
         let lam = &rhs_c[jt.row..jt.row + jt.n_equations()];
         for (body, y) in [(jt.body_i, &y_i[jk]), (jt.body_j, &y_j[jk])] {
@@ -353,8 +439,6 @@ pub fn forward(
             }
         }
     }
-    data.factor_valid = true;
-    check_accelerations(model, data)
 }
 
 /// `acc[a] += sum_c j[c * N + a] y[c]` for the `N` rows of the column-major `j` (`N x
