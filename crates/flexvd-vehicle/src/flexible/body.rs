@@ -75,10 +75,35 @@ impl BodyDynamics for FlexibleBody {
         let th = th_of(q);
         let a = rotation_matrix(&th);
         let ak = rotation_partials(&th);
-        let (st, u) = self.first_second_moments(p);
         mm.as_mut_slice().fill(0.0);
         for i in 0..3 {
             mm[(i, i)] = self.mass;
+        }
+        // The modal rows first, each W_a computed once for them and for the moments St and
+        // U (accumulated as `first_second_moments` does, in the same order: the same
+        // numbers), which the rotational block then needs.
+        let (mut st, mut u) = (self.s0, self.x00);
+        let ata = a.transpose() * a;
+        for ai in 0..nm {
+            let w = self.w_a(ai, p);
+            st += self.s[ai] * p[ai];
+            u += (self.xa0[ai].transpose() + w) * p[ai];
+            let c = a * self.s[ai];
+            for i in 0..3 {
+                mm[(i, P0 + ai)] = c[i];
+                mm[(P0 + ai, i)] = c[i];
+            }
+            let aw = a * w;
+            for k in 0..4 {
+                let v = frob(&ak[k], &aw);
+                mm[(3 + k, P0 + ai)] = v;
+                mm[(P0 + ai, 3 + k)] = v;
+            }
+            for b in ai..nm {
+                let v = frob(&ata, &self.xab[ai * nm + b]);
+                mm[(P0 + ai, P0 + b)] = v;
+                mm[(P0 + b, P0 + ai)] = v;
+            }
         }
         for k in 0..4 {
             let c = ak[k] * st;
@@ -91,25 +116,6 @@ impl BodyDynamics for FlexibleBody {
                 let v = frob(&aku, &ak[l]);
                 mm[(3 + k, 3 + l)] = v;
                 mm[(3 + l, 3 + k)] = v;
-            }
-        }
-        let ata = a.transpose() * a;
-        for ai in 0..nm {
-            let c = a * self.s[ai];
-            for i in 0..3 {
-                mm[(i, P0 + ai)] = c[i];
-                mm[(P0 + ai, i)] = c[i];
-            }
-            let aw = a * self.w_a(ai, p);
-            for k in 0..4 {
-                let v = frob(&ak[k], &aw);
-                mm[(3 + k, P0 + ai)] = v;
-                mm[(P0 + ai, 3 + k)] = v;
-            }
-            for b in ai..nm {
-                let v = frob(&ata, &self.xab[ai * nm + b]);
-                mm[(P0 + ai, P0 + b)] = v;
-                mm[(P0 + b, P0 + ai)] = v;
             }
         }
     }
