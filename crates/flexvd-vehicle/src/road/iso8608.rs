@@ -34,8 +34,9 @@ use serde::Deserialize;
 
 /// ISO 8608 reference spatial frequency [cycles/m].
 pub const N0: f64 = 0.1;
-/// Largest grid (points per track) and number of components a description may ask for:
-/// beyond, the description is rejected rather than allocated. The generation costs
+/// Largest grid (points per track, and over all tracks together: 24 bytes each, so at most
+/// 240 MB of grid) and number of components a description may ask for: beyond, the
+/// description is rejected rather than allocated. The generation costs
 /// O((components + points) log) (chirp-z transform) and holds O(components + block) at a
 /// time besides the grid: 1e6 components is ~100 MB of work buffers.
 pub const MAX_POINTS: usize = 10_000_000;
@@ -225,6 +226,16 @@ impl Iso8608Description {
             if !(t[0] < t[1] && t[0].is_finite() && t[1].is_finite()) {
                 return Err(("tracks", format!("{t:?}: expected z_min < z_max")));
             }
+        }
+        let all = points * self.tracks.len() as f64;
+        if all > MAX_POINTS as f64 {
+            return Err((
+                "tracks",
+                format!(
+                    "{} tracks x {points:.0} grid points = {all:.0}: expected at most {MAX_POINTS} in all (fewer tracks, a shorter road or a coarser spacing)",
+                    self.tracks.len()
+                ),
+            ));
         }
         Ok(())
     }
@@ -601,6 +612,19 @@ mod tests {
         assert_eq!(field, "band");
         assert!(
             msg.contains("cosines") && msg.contains("at most 1000000"),
+            "{msg}"
+        );
+
+        // The grid over all tracks is bounded too: 2e6 points each are fine for 2 tracks,
+        // not for 6 (the allocation would scale with the number of tracks in the file).
+        let mut d = class_c(None);
+        d.length = 2e6 * d.spacing();
+        d.validate().unwrap();
+        d.tracks = vec![[0.0, 1.0]; 6];
+        let (field, msg) = d.validate().unwrap_err();
+        assert_eq!(field, "tracks");
+        assert!(
+            msg.contains("6 tracks") && msg.contains("at most 10000000 in all"),
             "{msg}"
         );
 
