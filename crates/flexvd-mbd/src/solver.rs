@@ -9,6 +9,8 @@ use crate::error::{Failure, SolveError};
 use crate::force::ForceInput;
 use crate::integrator::adams::{Adams, AdamsSettings};
 use crate::integrator::{Stats, StepInfo, reference};
+use crate::joint::JointState;
+use crate::marker::MarkerState;
 use crate::model::Model;
 use crate::projection::{project, project_detailed};
 use crate::settings::{DriftControl, Method};
@@ -94,23 +96,164 @@ pub struct RunReport {
 
 pub struct Solver {
     pub model: Model,
-    data: Data,
-    adams: Adams,
-    /// The Adams state at the start of the current step (to roll back to at an event).
-    adams_start: Adams,
+    st: Stepper,
+    /// The output samples' evaluation data (`Self::run`, Adams).
+    sample_data: Data,
+    /// `data()` is `sample_data` (after an Adams run), not the steps' data.
+    shows_sample: bool,
     y: Vec<f64>,
-    yout: Vec<f64>,
-    regimes: Vec<u32>,
+    /// The serial run's sample hand-over from the steps to the samples.
+    job: Job,
+    /// Samples the step thread had interpolated when the callback asked to stop, in
+    /// order: the next run emits them first (`Self::run_adams_threaded`).
+    pending: std::collections::VecDeque<Result<Job, SolveError>>,
+    /// Run the Adams steps on a thread of their own beside the samples' evaluation.
+    sample_thread: bool,
     t0: f64,
     next_sample: u64,
     initialized: bool,
     /// Statistics of the reference integrator's runs (the Adams keeps its own).
     reference_stats: Stats,
     samples_residual: (f64, f64),
-    /// Samples accepted within the projection tolerance as interpolated, and the largest
-    /// residual so accepted.
-    samples_accepted: (usize, f64),
 }
+
+/// What evaluating and emitting the output samples changes.
+struct SampleSide<'a> {
+    model: &'a Model,
+    data: &'a mut Data,
+    residual: &'a mut (f64, f64),
+    next: &'a mut u64,
+}
+
+impl SampleSide<'_> {
+    /// Evaluates the sample at `t` from its state `y` (interpolated and projected by
+    /// [`Stepper::sample_state`]) and hands it to the callback.
+    fn emit(
+        &mut self,
+        job: &Job,
+        on_sample: &mut dyn FnMut(&Sample) -> Control,
+    ) -> Result<Control, SolveError> {
+        let (model, data) = (self.model, &mut *self.data);
+        let (t, y, step) = (job.t, &job.y, job.step);
+        let n = model.n_q;
+        data.t = t;
+        data.q.as_mut_slice().copy_from_slice(&y[..n]);
+        data.qdot.as_mut_slice().copy_from_slice(&y[n..]);
+        if job.joints_valid {
+            let joint_markers = data.markers.iter_mut().zip(&model.joint_marker);
+            let to = joint_markers.filter(|(_, j)| **j).map(|(m, _)| m);
+            for (to, from) in to.zip(&job.markers) {
+                to.copy_from(from);
+            }
+            for (to, from) in data.joints.iter_mut().zip(&job.joints) {
+                to.copy_from(from);
+            }
+            data.mark_joints_evaluated();
+        }
+        let bg = match model.settings.integrator.drift {
+            DriftControl::Baumgarte { alpha, beta } => Some((alpha, beta)),
+            _ => None,
+        };
+        forward(model, data, bg).map_err(|e| e.at(t))?;
+        let r = residuals(model, data);
+        self.residual.0 = self.residual.0.max(r.position);
+        self.residual.1 = self.residual.1.max(r.velocity);
+        *self.next += 1;
+        Ok(on_sample(&Sample {
+            t,
+            model: self.model,
+            data: self.data,
+            step,
+        }))
+    }
+}
+
+/// A sample the step thread interpolated: its time, state `[q, qdot]` and the step it lies
+/// in; and, where the projection left them evaluated at that very state, the joints'
+/// markers (in the order of the model's joint markers) and constraint blocks, so that the
+/// sample's `forward` skips them as it does after a projection in its own data.
+#[derive(Debug, Clone)]
+struct Job {
+    t: f64,
+    y: Vec<f64>,
+    step: StepInfo,
+    joints_valid: bool,
+    markers: Vec<MarkerState>,
+    joints: Vec<JointState>,
+}
+
+impl Job {
+    /// A placeholder while the solver's own job is lent out.
+    fn empty() -> Self {
+        Self {
+            t: 0.0,
+            y: vec![],
+            step: StepInfo::default(),
+            joints_valid: false,
+            markers: vec![],
+            joints: vec![],
+        }
+    }
+
+    fn new(model: &Model) -> Self {
+        let d = Data::new(model);
+        Self {
+            t: 0.0,
+            y: vec![0.0; 2 * model.n_q],
+            step: StepInfo::default(),
+            joints_valid: false,
+            markers: (d.markers.iter().zip(&model.joint_marker))
+                .filter(|(_, j)| **j)
+                .map(|(m, _)| m.clone())
+                .collect(),
+            joints: d.joints,
+        }
+    }
+}
+
+/// What a run has emitted so far.
+#[derive(Debug, Default)]
+struct Emitted {
+    /// The step count at the run's start (the step limit counts from it).
+    steps0: usize,
+    count: usize,
+    stopped: bool,
+    /// The last evaluation was a sample's that failed (then `data()` shows it).
+    sample_failed: bool,
+    /// A step failed (then `data()` shows the failed step's evaluation).
+    step_failed: bool,
+}
+
+/// Samples per hand-over from the step thread to the calling thread: a hand-over wakes
+/// the other thread (tens of microseconds on a virtual machine, per sample that would be
+/// as much as the sample's state costs).
+const BATCH_SAMPLES: usize = 8;
+
+/// Batches the step thread may run ahead of the calling thread's evaluation: enough to
+/// ride over the evaluation's jitter, few enough that a stopped run has not integrated far
+/// past its last sample.
+const QUEUED_BATCHES: usize = 4;
+
+/// A batch of samples' states from the step thread; `error` ends the run after them.
+#[derive(Debug)]
+struct Batch {
+    jobs: Vec<Job>,
+    len: usize,
+    error: Option<SolveError>,
+}
+
+impl Batch {
+    fn new(model: &Model) -> Self {
+        Self {
+            jobs: (0..BATCH_SAMPLES).map(|_| Job::new(model)).collect(),
+            len: 0,
+            error: None,
+        }
+    }
+}
+
+/// Below this many samples in a run the step thread's start costs more than it saves.
+const MIN_THREADED_SAMPLES: usize = 8;
 
 impl Solver {
     pub fn new(model: Model) -> Self {
@@ -130,20 +273,29 @@ impl Solver {
         );
         let n = 2 * model.n_q;
         let nf = model.forces.len();
+        let sample_data = Data::new(&model);
+        let job = Job::new(&model);
         Self {
             model,
-            data,
-            adams_start: adams.clone(),
-            adams,
+            st: Stepper {
+                data,
+                adams_start: adams.clone(),
+                adams,
+                yout: vec![0.0; n],
+                regimes: vec![0; nf],
+                samples_accepted: (0, 0.0),
+            },
+            sample_data,
+            shows_sample: false,
             y: vec![0.0; n],
-            yout: vec![0.0; n],
-            regimes: vec![0; nf],
+            job,
+            pending: Default::default(),
+            sample_thread: std::thread::available_parallelism().is_ok_and(|n| n.get() > 1),
             t0: 0.0,
             next_sample: 0,
             initialized: false,
             reference_stats: Stats::default(),
             samples_residual: (0.0, 0.0),
-            samples_accepted: (0, 0.0),
         }
     }
 
@@ -152,30 +304,36 @@ impl Solver {
         self.model
     }
 
+    /// The latest evaluation: the last output sample's after a run (Adams), else the
+    /// latest step's.
     pub fn data(&self) -> &Data {
-        &self.data
+        if self.shows_sample {
+            &self.sample_data
+        } else {
+            &self.st.data
+        }
     }
     pub fn t(&self) -> f64 {
-        self.data.t
+        self.data().t
     }
     /// Statistics of the active integrator (Adams or reference), wall time included.
     pub fn stats(&self) -> Stats {
         let mut s = if self.model.settings.integrator.method == Method::Adams {
-            self.adams.stats.clone()
+            self.st.adams.stats.clone()
         } else {
             self.reference_stats.clone()
         };
         s.max_position_residual = s.max_position_residual.max(self.samples_residual.0);
         s.max_velocity_residual = s.max_velocity_residual.max(self.samples_residual.1);
-        s.samples_within_tolerance = self.samples_accepted.0;
-        s.max_accepted_sample_residual = self.samples_accepted.1;
+        s.samples_within_tolerance = self.st.samples_accepted.0;
+        s.max_accepted_sample_residual = self.st.samples_accepted.1;
         s
     }
     pub fn energy(&self) -> Energy {
-        energy(&self.model, &self.data)
+        energy(&self.model, self.data())
     }
     pub fn residuals(&self) -> Residuals {
-        residuals(&self.model, &self.data)
+        residuals(&self.model, self.data())
     }
 
     fn drift(&self) -> DriftControl {
@@ -191,7 +349,8 @@ impl Solver {
     /// Project the described initial state onto the constraints (positions, then
     /// velocities), optionally after a static equilibrium, and evaluate it.
     pub fn initialize(&mut self, opts: &InitOptions) -> Result<InitReport, SolveError> {
-        let t0 = self.data.t;
+        let t0 = self.t();
+        self.shows_sample = false;
         let mut report = InitReport::default();
         match &opts.start_positions {
             Some(q) if q.len() != self.model.q0.len() => {
@@ -201,18 +360,18 @@ impl Solver {
                 }
                 .at(t0));
             }
-            Some(q) => self.data.q.copy_from(q),
-            None => self.data.q.copy_from(&self.model.q0),
+            Some(q) => self.st.data.q.copy_from(q),
+            None => self.st.data.q.copy_from(&self.model.q0),
         }
-        self.data.qdot.copy_from(&self.model.qdot0);
+        self.st.data.qdot.copy_from(&self.model.qdot0);
         if let Some(eq) = &opts.equilibrium {
-            let r = equilibrium::solve(&self.model, &mut self.data, eq).map_err(|e| e.at(t0))?;
+            let r = equilibrium::solve(&self.model, &mut self.st.data, eq).map_err(|e| e.at(t0))?;
             report.equilibrium = Some(r);
-            self.data.qdot.copy_from(&self.model.qdot0);
+            self.st.data.qdot.copy_from(&self.model.qdot0);
         }
-        crate::dynamics::kinematics(&self.model, &mut self.data);
-        crate::dynamics::constraints(&self.model, &mut self.data);
-        report.initial_residual = residuals(&self.model, &self.data).position;
+        crate::dynamics::kinematics(&self.model, &mut self.st.data);
+        crate::dynamics::constraints(&self.model, &mut self.st.data);
+        report.initial_residual = residuals(&self.model, &self.st.data).position;
         // Projection needs a factorization; large initial errors need a few rounds.
         let (tol, iters) = match self.drift() {
             DriftControl::Projection {
@@ -222,52 +381,34 @@ impl Solver {
             _ => (1e-12, 5),
         };
         for _ in 0..5 {
-            forward(&self.model, &mut self.data, None).map_err(|e| e.at(t0))?;
-            let r = project(&self.model, &mut self.data, tol, iters);
+            forward(&self.model, &mut self.st.data, None).map_err(|e| e.at(t0))?;
+            let r = project(&self.model, &mut self.st.data, tol, iters);
             report.projected_residual = r;
             if r <= tol {
                 break;
             }
         }
         let bg = self.baumgarte();
-        forward(&self.model, &mut self.data, bg).map_err(|e| e.at(t0))?;
+        forward(&self.model, &mut self.st.data, bg).map_err(|e| e.at(t0))?;
         self.store_y();
-        self.adams.init(t0, &self.y);
-        self.update_regimes();
+        self.st.adams.init(t0, &self.y);
+        self.st.update_regimes(&self.model);
         self.t0 = t0;
         self.next_sample = 0;
+        self.pending.clear();
         self.initialized = true;
         Ok(report)
     }
 
     fn store_y(&mut self) {
         let n = self.model.n_q;
-        self.y[..n].copy_from_slice(self.data.q.as_slice());
-        self.y[n..].copy_from_slice(self.data.qdot.as_slice());
-    }
-
-    /// Regimes of all force elements at `data`; true if any changed.
-    fn update_regimes(&mut self) -> bool {
-        let input = force_input(&self.model, &self.data);
-        let mut changed = false;
-        for (k, f) in self.model.forces.iter().enumerate() {
-            let r = f.regime(&input);
-            changed |= r != self.regimes[k];
-            self.regimes[k] = r;
-        }
-        changed
-    }
-
-    /// Restart the Adams method at the current point (after an external discontinuity).
-    pub fn restart(&mut self) {
-        self.adams.restart();
-    }
-
-    fn ensure_initialized(&mut self) -> Result<(), SolveError> {
-        if !self.initialized {
-            self.initialize(&InitOptions::default())?;
-        }
-        Ok(())
+        let d = if self.shows_sample {
+            &self.sample_data
+        } else {
+            &self.st.data
+        };
+        self.y[..n].copy_from_slice(d.q.as_slice());
+        self.y[n..].copy_from_slice(d.qdot.as_slice());
     }
 
     /// One accepted Adams step. `data` then holds the (projected) state at the step's end.
@@ -277,155 +418,41 @@ impl Solver {
             return Err(Failure::Usage(
                 "step() drives the Adams integrator; use run() for the reference".into(),
             )
-            .at(self.data.t));
+            .at(self.t()));
         }
-        let t = self.adams.t();
-        let start = std::time::Instant::now();
-        let locate = self.model.settings.integrator.restart_on_regime_change
-            && self.model.settings.integrator.locate_events;
-        if locate {
-            self.adams_start.copy_state_from(&self.adams);
-        }
-        let mut sys = MbdSystem::new(
-            &self.model,
-            &mut self.data,
-            self.model.settings.integrator.drift,
-        );
-        let r = self.adams.step(&mut sys);
-        let res = sys.max_position_residual;
-        self.adams.stats.wall_time += start.elapsed();
-        let info = r.map_err(|e| e.at(t))?;
-        self.adams.stats.max_position_residual = self.adams.stats.max_position_residual.max(res);
-        // `data` is at the end of the step after the final evaluation.
-        self.data.t = info.t;
-        let settings = &self.model.settings.integrator;
-        if !settings.restart_on_regime_change {
-            self.update_regimes();
-            return Ok(info);
-        }
-        if settings.locate_events && regimes_left(&self.model, &self.data, &self.regimes).0 {
-            if let Some(te) = self.locate_event(t, info.t)? {
-                return Ok(StepInfo { t: te, ..info });
-            }
-        }
-        if self.update_regimes() {
-            self.adams.restart();
-        }
-        Ok(info)
+        self.shows_sample = false;
+        self.st.step(&self.model)
     }
 
-    /// The step `[t0, t1]` just taken left a regime: find the first time it does on the
-    /// Adams interpolant (Illinois regula falsi on the smallest event function, with the
-    /// regime change itself deciding each side; a bisection every fourth iteration bounds
-    /// the count), move the integrator back to that time and restart it there. `None` if
-    /// the interpolant does not confirm the crossing (the caller restarts at `t1`).
-    fn locate_event(&mut self, t0: f64, t1: f64) -> Result<Option<f64>, SolveError> {
-        // Below this bracket width the event time is exact for the integrator: a
-        // derivative jump misplaced by dt perturbs the solution by O(jump dt^2).
-        let tol = 8.0 * f64::EPSILON * t1.abs().max(1.0) + 1e-9 * (t1 - t0);
-        let g_end = regimes_left(&self.model, &self.data, &self.regimes).1;
-        // At t0 the exact step-start state (the interpolant there differs from it by the
-        // step's error, which may flip a regime the previous step ended next to).
-        self.yout.copy_from_slice(self.adams_start.y());
-        let (left0, g_start) = self.event_at_state(t0);
-        if left0 {
-            return Ok(None);
-        }
-        let b = crate::integrator::narrow_event_bracket((t0, t1), (g_start, g_end), tol, |c| {
-            Some(self.event_at(c))
-        });
-        // The interpolant of a step across the discontinuity carries the new law's
-        // derivative at t1 back into [t0, b]: roll back to t0 and integrate to b with the
-        // old law only (steps limited to end at b), then restart from that solution.
-        self.adams.copy_state_from(&self.adams_start);
-        let start = std::time::Instant::now();
-        let end_tol = 4.0 * f64::EPSILON * b.abs().max(1.0);
-        while self.adams.t() < b - end_tol {
-            self.adams.limit_step(b - self.adams.t());
-            let mut sys = MbdSystem::new(
-                &self.model,
-                &mut self.data,
-                self.model.settings.integrator.drift,
-            );
-            let t = self.adams.t();
-            let r = self.adams.step(&mut sys);
-            let res = sys.max_position_residual;
-            self.adams.stats.max_position_residual =
-                self.adams.stats.max_position_residual.max(res);
-            r.map_err(|e| e.at(t))?;
-        }
-        self.adams.stats.wall_time += start.elapsed();
-        let tb = self.adams.t();
-        self.data.t = tb;
-        if self.update_regimes() {
-            self.adams.restart();
-            self.adams.stats.events += 1;
-        }
-        // Else the crossing lies just past `tb`: the next step finds it again.
-        Ok(Some(tb))
+    /// Whether `run` takes the Adams steps on a thread of their own while the calling
+    /// thread evaluates the output samples and calls the callback (the default where the
+    /// machine has more than one core), or does both on the calling thread. The results
+    /// are the same bit for bit either way (`tests/sample_thread.rs`); the thread pays
+    /// where cores are idle, not in a sweep that already runs a job per core.
+    pub fn set_sample_thread(&mut self, on: bool) {
+        self.sample_thread = on;
     }
 
-    /// Kinematics at the interpolated state at `t`: (any regime left since the step
-    /// start, the smallest event function).
-    fn event_at(&mut self, t: f64) -> (bool, f64) {
-        self.adams.interpolate(t, &mut self.yout);
-        self.event_at_state(t)
+    /// Whether `run` takes the Adams steps on a thread of their own (see
+    /// [`Self::set_sample_thread`]).
+    pub fn sample_thread(&self) -> bool {
+        self.sample_thread
     }
 
-    /// As [`Self::event_at`] for the state in `yout`.
-    fn event_at_state(&mut self, t: f64) -> (bool, f64) {
-        let n = self.model.n_q;
-        self.data.t = t;
-        self.data.q.as_mut_slice().copy_from_slice(&self.yout[..n]);
-        self.data
-            .qdot
-            .as_mut_slice()
-            .copy_from_slice(&self.yout[n..]);
-        crate::dynamics::kinematics(&self.model, &mut self.data);
-        regimes_left(&self.model, &self.data, &self.regimes)
+    /// Restart the Adams method at the current point (after an external discontinuity).
+    pub fn restart(&mut self) {
+        self.st.adams.restart();
+    }
+
+    fn ensure_initialized(&mut self) -> Result<(), SolveError> {
+        if !self.initialized {
+            self.initialize(&InitOptions::default())?;
+        }
+        Ok(())
     }
 
     fn sample_time(&self, k: u64) -> f64 {
         self.t0 + k as f64 / self.model.settings.output.sample_rate
-    }
-
-    /// Evaluate `data` at the interpolated state `y` (projected if drift control is
-    /// projection), for output. The Adams interpolant between two projected step ends
-    /// mostly meets the projection tolerance already: then the projection costs one
-    /// evaluation of the joints (and renormalizes the Euler parameters), `forward` reuses
-    /// it, and `accepted` counts the sample and its residual.
-    fn evaluate_sample(
-        model: &Model,
-        data: &mut Data,
-        t: f64,
-        y: &[f64],
-        resid: &mut (f64, f64),
-        accepted: &mut (usize, f64),
-    ) -> Result<(), (f64, Failure)> {
-        let n = model.n_q;
-        data.t = t;
-        data.q.as_mut_slice().copy_from_slice(&y[..n]);
-        data.qdot.as_mut_slice().copy_from_slice(&y[n..]);
-        let bg = match model.settings.integrator.drift {
-            DriftControl::Projection {
-                tolerance,
-                max_iterations,
-            } => {
-                let p = project_detailed(model, data, tolerance, max_iterations);
-                if !p.corrected {
-                    accepted.0 += 1;
-                    accepted.1 = accepted.1.max(p.position).max(p.velocity);
-                }
-                None
-            }
-            DriftControl::Baumgarte { alpha, beta } => Some((alpha, beta)),
-            DriftControl::None => None,
-        };
-        forward(model, data, bg).map_err(|e| (t, e))?;
-        let r = residuals(model, data);
-        resid.0 = resid.0.max(r.position);
-        resid.1 = resid.1.max(r.velocity);
-        Ok(())
     }
 
     /// Sample times still due up to `t_end` (the grid `t0 + k / rate`, plus `t_end`).
@@ -441,7 +468,7 @@ impl Solver {
             v.push(ts.min(t_end));
             k += 1;
         }
-        if v.last().is_none_or(|&l| l < t_end - 1e-9 / rate) && t_end > self.data.t {
+        if v.last().is_none_or(|&l| l < t_end - 1e-9 / rate) && t_end > self.t() {
             v.push(t_end);
         }
         v
@@ -470,53 +497,226 @@ impl Solver {
         on_sample: &mut dyn FnMut(&Sample) -> Control,
     ) -> Result<RunReport, SolveError> {
         let start = std::time::Instant::now();
-        let wall0 = self.adams.stats.wall_time;
-        let max_steps = self.model.settings.integrator.max_steps;
-        let steps0 = self.adams.stats.steps;
-        let mut emitted = 0;
-        let mut stopped = false;
-        for &ts in samples {
-            while self.adams.t() < ts - 1e-12 * ts.abs().max(1.0) {
-                if self.adams.stats.steps - steps0 >= max_steps {
-                    return Err(Failure::Usage(format!("step limit {max_steps} reached"))
-                        .at(self.adams.t()));
+        let wall0 = self.st.adams.stats.wall_time;
+        let mut out = Emitted {
+            steps0: self.st.adams.stats.steps,
+            ..Default::default()
+        };
+        let result = self
+            .run_pending(samples, on_sample, &mut out)
+            .and_then(|rest| {
+                if out.stopped || rest.is_empty() {
+                    Ok(())
+                } else if self.sample_thread && rest.len() >= MIN_THREADED_SAMPLES {
+                    self.run_adams_threaded(rest, on_sample, &mut out)
+                } else {
+                    self.run_adams_serial(rest, on_sample, &mut out)
                 }
-                self.step()?;
-            }
-            if self.adams.t() == ts {
-                self.yout.copy_from_slice(self.adams.y());
-            } else {
-                self.adams.interpolate(ts, &mut self.yout);
-            }
-            Self::evaluate_sample(
-                &self.model,
-                &mut self.data,
-                ts,
-                &self.yout,
-                &mut self.samples_residual,
-                &mut self.samples_accepted,
-            )
-            .map_err(|(t, e)| e.at(t))?;
-            emitted += 1;
-            self.next_sample += 1;
-            let ctl = on_sample(&Sample {
-                t: ts,
-                model: &self.model,
-                data: &self.data,
-                step: self.adams.last_step(),
             });
-            if ctl == Control::Stop {
-                stopped = true;
-                break;
-            }
+        // `data()` shows the last evaluation: the last sample's, or the failed step's.
+        if out.step_failed {
+            self.shows_sample = false;
+        } else if out.count > 0 || out.sample_failed {
+            self.shows_sample = true;
         }
-        self.adams.stats.wall_time = wall0 + start.elapsed();
+        self.st.adams.stats.wall_time = wall0 + start.elapsed();
+        result?;
         Ok(RunReport {
-            t: self.data.t,
-            stopped,
-            samples: emitted,
+            t: self.t(),
+            stopped: out.stopped,
+            samples: out.count,
             stats: self.stats(),
         })
+    }
+
+    /// Emits the samples a stopped threaded run had already interpolated (and its step
+    /// failure, in its place) where they are this run's first; returns the samples left.
+    fn run_pending<'s>(
+        &mut self,
+        samples: &'s [f64],
+        on_sample: &mut dyn FnMut(&Sample) -> Control,
+        out: &mut Emitted,
+    ) -> Result<&'s [f64], SolveError> {
+        let mut rest = samples;
+        while let Some(first) = rest.first() {
+            match self.pending.front() {
+                Some(Ok(job)) if job.t == *first => {}
+                Some(Err(_)) => {}
+                _ => break,
+            }
+            match self.pending.pop_front() {
+                Some(Ok(job)) => {
+                    rest = &rest[1..];
+                    out.sample_failed = true;
+                    let ctl = self.sample_side().1.emit(&job, on_sample)?;
+                    out.sample_failed = false;
+                    out.count += 1;
+                    if ctl == Control::Stop {
+                        out.stopped = true;
+                        return Ok(rest);
+                    }
+                }
+                Some(Err(e)) => {
+                    out.step_failed = true;
+                    return Err(e);
+                }
+                None => break,
+            }
+        }
+        // Not due in this run (another end time): the integrator has moved on.
+        self.pending.clear();
+        Ok(rest)
+    }
+
+    /// The sample side of the solver, apart from the steps' (`Stepper`).
+    fn sample_side(&mut self) -> (&mut Stepper, SampleSide<'_>) {
+        (
+            &mut self.st,
+            SampleSide {
+                model: &self.model,
+                data: &mut self.sample_data,
+                residual: &mut self.samples_residual,
+                next: &mut self.next_sample,
+            },
+        )
+    }
+
+    /// Steps and samples on the calling thread, one after the other.
+    fn run_adams_serial(
+        &mut self,
+        samples: &[f64],
+        on_sample: &mut dyn FnMut(&Sample) -> Control,
+        out: &mut Emitted,
+    ) -> Result<(), SolveError> {
+        let mut job = std::mem::replace(&mut self.job, Job::empty());
+        let (st, mut side) = self.sample_side();
+        let result = (|| {
+            for &ts in samples {
+                st.advance_to(side.model, ts, out.steps0)
+                    .inspect_err(|_| out.step_failed = true)?;
+                st.sample_state(side.model, ts, &mut job);
+                out.sample_failed = true;
+                let ctl = side.emit(&job, on_sample)?;
+                out.sample_failed = false;
+                out.count += 1;
+                if ctl == Control::Stop {
+                    out.stopped = true;
+                    break;
+                }
+            }
+            Ok(())
+        })();
+        self.job = job;
+        result
+    }
+
+    /// The Adams steps on a scoped thread of their own, which also interpolates and
+    /// projects each sample's state ([`Stepper::sample_state`]) and queues it, in batches
+    /// of `BATCH_SAMPLES` (each hand-over wakes the other thread, which costs more than a
+    /// sample's state on a virtual machine) at most `QUEUED_BATCHES` ahead; the batches go
+    /// back and forth, so the steady state allocates nothing. The calling thread evaluates
+    /// the samples in order and calls the callback. Both do the serial run's operations in
+    /// the serial run's data, so every sample is the serial one bit for bit. A step
+    /// failure arrives in its place, after every sample before it. When the callback
+    /// stops, the step thread stops at its next step or sample; what it has queued by
+    /// then is kept for the next run (`pending`).
+    fn run_adams_threaded(
+        &mut self,
+        samples: &[f64],
+        on_sample: &mut dyn FnMut(&Sample) -> Control,
+        out: &mut Emitted,
+    ) -> Result<(), SolveError> {
+        use std::sync::atomic::{AtomicBool, Ordering};
+        use std::sync::mpsc::sync_channel;
+        let stop = AtomicBool::new(false);
+        let (full_tx, full_rx) = sync_channel::<Batch>(QUEUED_BATCHES);
+        let (free_tx, free_rx) = sync_channel::<Batch>(QUEUED_BATCHES + 2);
+        for _ in 0..QUEUED_BATCHES + 2 {
+            free_tx
+                .send(Batch::new(&self.model))
+                .expect("the channel has room for every batch");
+        }
+        let mut free_tx = Some(free_tx);
+        let mut failure = None;
+        let mut pending = std::collections::VecDeque::new();
+        let (st, mut side) = self.sample_side();
+        let model = side.model;
+        let stop_flag = &stop;
+        let steps0 = out.steps0;
+        std::thread::scope(|scope| {
+            scope.spawn(move || {
+                let Ok(mut batch) = free_rx.recv() else {
+                    return;
+                };
+                for &ts in samples {
+                    if stop_flag.load(Ordering::Relaxed) {
+                        break;
+                    }
+                    if let Err(e) = st.advance_to_or_stop(model, ts, steps0, stop_flag) {
+                        batch.error = Some(e);
+                        break;
+                    }
+                    if stop_flag.load(Ordering::Relaxed) {
+                        break;
+                    }
+                    st.sample_state(model, ts, &mut batch.jobs[batch.len]);
+                    batch.len += 1;
+                    if batch.len == BATCH_SAMPLES {
+                        if full_tx.send(batch).is_err() {
+                            return;
+                        }
+                        let Ok(b) = free_rx.recv() else { return };
+                        batch = b;
+                    }
+                }
+                if batch.len > 0 || batch.error.is_some() {
+                    let _ = full_tx.send(batch);
+                }
+            });
+            // Ends when the step thread has dropped its sender (done, failed or stopped).
+            for mut batch in full_rx.iter() {
+                for job in &batch.jobs[..batch.len] {
+                    if out.stopped {
+                        pending.push_back(Ok(job.clone()));
+                        continue;
+                    }
+                    if failure.is_some() {
+                        break;
+                    }
+                    out.sample_failed = true;
+                    match side.emit(job, on_sample) {
+                        Ok(ctl) => {
+                            out.sample_failed = false;
+                            out.count += 1;
+                            if ctl == Control::Stop {
+                                out.stopped = true;
+                                stop.store(true, Ordering::Relaxed);
+                                free_tx = None;
+                            }
+                        }
+                        Err(e) => {
+                            failure = Some(e);
+                            stop.store(true, Ordering::Relaxed);
+                            free_tx = None;
+                        }
+                    }
+                }
+                if let Some(e) = batch.error.take() {
+                    if out.stopped {
+                        pending.push_back(Err(e));
+                    } else if failure.is_none() {
+                        out.step_failed = true;
+                        failure = Some(e);
+                    }
+                }
+                batch.len = 0;
+                if let Some(tx) = &free_tx {
+                    let _ = tx.send(batch);
+                }
+            }
+        });
+        self.pending = pending;
+        failure.map_or(Ok(()), Err)
     }
 
     fn run_reference(
@@ -533,8 +733,9 @@ impl Solver {
             (true, false) => reference::EventMode::RestartAtStepEnd,
             (true, true) => reference::EventMode::Locate,
         };
-        let t0 = self.data.t;
+        let t0 = self.t();
         self.store_y();
+        self.shows_sample = false;
         let y0 = self.y.clone();
         let mut emitted = 0usize;
         let mut resid = self.samples_residual;
@@ -570,7 +771,7 @@ impl Solver {
             };
             reference::run(
                 &self.model,
-                &mut self.data,
+                &mut self.st.data,
                 method,
                 s.rtol,
                 s.atol,
@@ -583,7 +784,7 @@ impl Solver {
                 samples,
                 &mut hook,
                 events,
-                &mut self.regimes,
+                &mut self.st.regimes,
             )
         };
         self.samples_residual = resid;
@@ -601,12 +802,227 @@ impl Solver {
         };
         self.next_sample += emitted as u64;
         self.y.copy_from_slice(&y);
-        self.data.t = t;
+        self.st.data.t = t;
         Ok(RunReport {
             t,
             stopped,
             samples: emitted,
             stats: self.stats(),
         })
+    }
+}
+
+/// What the Adams steps change: the integrator, its event rollback copy, the evaluation
+/// data of the steps and the force elements' regimes. Apart from the solver's other state
+/// so that the steps can run on their own thread while the output samples are evaluated
+/// (`Solver::run`).
+struct Stepper {
+    data: Data,
+    adams: Adams,
+    /// The Adams state at the start of the current step (to roll back to at an event).
+    adams_start: Adams,
+    /// Interpolated states for event location.
+    yout: Vec<f64>,
+    regimes: Vec<u32>,
+    /// Samples accepted within the projection tolerance as interpolated, and the largest
+    /// residual so accepted.
+    samples_accepted: (usize, f64),
+}
+
+impl Stepper {
+    /// Steps until the integrator has reached `ts` (the step limit counts from `steps0`).
+    fn advance_to(&mut self, model: &Model, ts: f64, steps0: usize) -> Result<(), SolveError> {
+        self.advance_to_or_stop(
+            model,
+            ts,
+            steps0,
+            &std::sync::atomic::AtomicBool::new(false),
+        )
+    }
+
+    /// As [`Self::advance_to`], returning early (Ok) once `stop` is set.
+    fn advance_to_or_stop(
+        &mut self,
+        model: &Model,
+        ts: f64,
+        steps0: usize,
+        stop: &std::sync::atomic::AtomicBool,
+    ) -> Result<(), SolveError> {
+        let max_steps = model.settings.integrator.max_steps;
+        while self.adams.t() < ts - 1e-12 * ts.abs().max(1.0) {
+            if stop.load(std::sync::atomic::Ordering::Relaxed) {
+                return Ok(());
+            }
+            if self.adams.stats.steps - steps0 >= max_steps {
+                return Err(
+                    Failure::Usage(format!("step limit {max_steps} reached")).at(self.adams.t())
+                );
+            }
+            self.step(model)?;
+        }
+        Ok(())
+    }
+
+    /// The output sample's state `[q, qdot]` at `ts` within the last step (its end
+    /// exactly if `ts` is it): the Adams interpolant (the method's own polynomial),
+    /// projected onto the constraints if drift control is projection. The projection runs
+    /// in the steps' data and reuses its factorization (the latest step's), as a step's
+    /// own projection does. The interpolant between two projected step ends mostly meets
+    /// the tolerance already: then the projection costs one evaluation of the joints (and
+    /// renormalizes the Euler parameters), and `samples_accepted` counts the sample and
+    /// its residual.
+    /// The job gets the state, and the joints' stages where the projection left them
+    /// evaluated at it.
+    fn sample_state(&mut self, model: &Model, ts: f64, job: &mut Job) {
+        job.t = ts;
+        job.step = self.adams.last_step();
+        job.joints_valid = false;
+        let y = &mut job.y;
+        if self.adams.t() == ts {
+            y.copy_from_slice(self.adams.y());
+        } else {
+            self.adams.interpolate(ts, y);
+        }
+        if let DriftControl::Projection {
+            tolerance,
+            max_iterations,
+        } = model.settings.integrator.drift
+        {
+            let n = model.n_q;
+            let d = &mut self.data;
+            d.t = ts;
+            d.q.as_mut_slice().copy_from_slice(&y[..n]);
+            d.qdot.as_mut_slice().copy_from_slice(&y[n..]);
+            let p = project_detailed(model, d, tolerance, max_iterations);
+            if !p.corrected {
+                self.samples_accepted.0 += 1;
+                self.samples_accepted.1 = self.samples_accepted.1.max(p.position).max(p.velocity);
+            }
+            y[..n].copy_from_slice(d.q.as_slice());
+            y[n..].copy_from_slice(d.qdot.as_slice());
+            if d.joints_evaluated() {
+                let joint_markers = d.markers.iter().zip(&model.joint_marker);
+                let from = joint_markers.filter(|(_, j)| **j).map(|(m, _)| m);
+                for (to, from) in job.markers.iter_mut().zip(from) {
+                    to.copy_from(from);
+                }
+                for (to, from) in job.joints.iter_mut().zip(&d.joints) {
+                    to.copy_from(from);
+                }
+                job.joints_valid = true;
+            }
+        }
+    }
+
+    /// Regimes of all force elements at `data`; true if any changed.
+    fn update_regimes(&mut self, model: &Model) -> bool {
+        let input = force_input(model, &self.data);
+        let mut changed = false;
+        for (k, f) in model.forces.iter().enumerate() {
+            let r = f.regime(&input);
+            changed |= r != self.regimes[k];
+            self.regimes[k] = r;
+        }
+        changed
+    }
+
+    /// One accepted Adams step. `data` then holds the (projected) state at the step's end.
+    fn step(&mut self, model: &Model) -> Result<StepInfo, SolveError> {
+        let t = self.adams.t();
+        let start = std::time::Instant::now();
+        let locate = model.settings.integrator.restart_on_regime_change
+            && model.settings.integrator.locate_events;
+        if locate {
+            self.adams_start.copy_state_from(&self.adams);
+        }
+        let mut sys = MbdSystem::new(model, &mut self.data, model.settings.integrator.drift);
+        let r = self.adams.step(&mut sys);
+        let res = sys.max_position_residual;
+        self.adams.stats.wall_time += start.elapsed();
+        let info = r.map_err(|e| e.at(t))?;
+        self.adams.stats.max_position_residual = self.adams.stats.max_position_residual.max(res);
+        // `data` is at the end of the step after the final evaluation.
+        self.data.t = info.t;
+        let settings = &model.settings.integrator;
+        if !settings.restart_on_regime_change {
+            self.update_regimes(model);
+            return Ok(info);
+        }
+        if settings.locate_events && regimes_left(model, &self.data, &self.regimes).0 {
+            if let Some(te) = self.locate_event(model, t, info.t)? {
+                return Ok(StepInfo { t: te, ..info });
+            }
+        }
+        if self.update_regimes(model) {
+            self.adams.restart();
+        }
+        Ok(info)
+    }
+
+    /// The step `[t0, t1]` just taken left a regime: find the first time it does on the
+    /// Adams interpolant (Illinois regula falsi on the smallest event function, with the
+    /// regime change itself deciding each side; a bisection every fourth iteration bounds
+    /// the count), move the integrator back to that time and restart it there. `None` if
+    /// the interpolant does not confirm the crossing (the caller restarts at `t1`).
+    fn locate_event(&mut self, model: &Model, t0: f64, t1: f64) -> Result<Option<f64>, SolveError> {
+        // Below this bracket width the event time is exact for the integrator: a
+        // derivative jump misplaced by dt perturbs the solution by O(jump dt^2).
+        let tol = 8.0 * f64::EPSILON * t1.abs().max(1.0) + 1e-9 * (t1 - t0);
+        let g_end = regimes_left(model, &self.data, &self.regimes).1;
+        // At t0 the exact step-start state (the interpolant there differs from it by the
+        // step's error, which may flip a regime the previous step ended next to).
+        self.yout.copy_from_slice(self.adams_start.y());
+        let (left0, g_start) = self.event_at_state(model, t0);
+        if left0 {
+            return Ok(None);
+        }
+        let b = crate::integrator::narrow_event_bracket((t0, t1), (g_start, g_end), tol, |c| {
+            Some(self.event_at(model, c))
+        });
+        // The interpolant of a step across the discontinuity carries the new law's
+        // derivative at t1 back into [t0, b]: roll back to t0 and integrate to b with the
+        // old law only (steps limited to end at b), then restart from that solution.
+        self.adams.copy_state_from(&self.adams_start);
+        let start = std::time::Instant::now();
+        let end_tol = 4.0 * f64::EPSILON * b.abs().max(1.0);
+        while self.adams.t() < b - end_tol {
+            self.adams.limit_step(b - self.adams.t());
+            let mut sys = MbdSystem::new(model, &mut self.data, model.settings.integrator.drift);
+            let t = self.adams.t();
+            let r = self.adams.step(&mut sys);
+            let res = sys.max_position_residual;
+            self.adams.stats.max_position_residual =
+                self.adams.stats.max_position_residual.max(res);
+            r.map_err(|e| e.at(t))?;
+        }
+        self.adams.stats.wall_time += start.elapsed();
+        let tb = self.adams.t();
+        self.data.t = tb;
+        if self.update_regimes(model) {
+            self.adams.restart();
+            self.adams.stats.events += 1;
+        }
+        // Else the crossing lies just past `tb`: the next step finds it again.
+        Ok(Some(tb))
+    }
+
+    /// Kinematics at the interpolated state at `t`: (any regime left since the step
+    /// start, the smallest event function).
+    fn event_at(&mut self, model: &Model, t: f64) -> (bool, f64) {
+        self.adams.interpolate(t, &mut self.yout);
+        self.event_at_state(model, t)
+    }
+
+    /// As [`Self::event_at`] for the state in `yout`.
+    fn event_at_state(&mut self, model: &Model, t: f64) -> (bool, f64) {
+        let n = model.n_q;
+        self.data.t = t;
+        self.data.q.as_mut_slice().copy_from_slice(&self.yout[..n]);
+        self.data
+            .qdot
+            .as_mut_slice()
+            .copy_from_slice(&self.yout[n..]);
+        crate::dynamics::kinematics(model, &mut self.data);
+        regimes_left(model, &self.data, &self.regimes)
     }
 }

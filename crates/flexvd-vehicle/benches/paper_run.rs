@@ -4,7 +4,8 @@
 //! mass differences from the reference integrator at tight tolerance (accuracy unchanged is
 //! part of issue 14's targets). The ride run (issue 10):
 //! fixtures/dune-buggy-iso-c.toml, 20 s at 10 m/s over an ISO 8608 class C road, 4 modes
-//! (`cargo bench -p flexvd-vehicle -- ride`).
+//! (`cargo bench -p flexvd-vehicle -- ride`). Each also on one thread (`_serial`: the steps
+//! and the samples one after the other, `Solver::set_sample_thread(false)`).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use flexvd_mbd::settings::{DriftControl, Method};
@@ -79,18 +80,20 @@ fn paper(c: &mut Criterion) {
         let mut d = vehicle::parse(vehicle::DUNE_BUGGY, "fixture").unwrap();
         d.chassis.modes = nm;
         let v = vehicle::build(&d, &modes, ChassisModel::Flexible { modes: None }).unwrap();
-        let once = || {
+        let run_with = |threaded: bool| {
             let mut s = Solver::new(
                 vehicle::build(&d, &modes, ChassisModel::Flexible { modes: None })
                     .unwrap()
                     .model,
             );
+            s.set_sample_thread(threaded);
             let (sum, err) = run(&v, &mut s, &RunOptions::from_vehicle(&v), |_, _| {
                 Control::Continue
             });
             assert!(err.is_none());
             sum
         };
+        let once = || run_with(true);
         let s = once();
         accuracy(&d, &modes);
         eprintln!(
@@ -102,6 +105,8 @@ fn paper(c: &mut Criterion) {
             s.real_time_factor()
         );
         g.bench_function(format!("{nm}_modes"), |b| b.iter(once));
+        // The same on one thread (`Solver::set_sample_thread(false)`, vdyn --serial).
+        g.bench_function(format!("{nm}_modes_serial"), |b| b.iter(|| run_with(false)));
     }
     g.finish();
 }
@@ -119,18 +124,20 @@ fn ride(c: &mut Criterion) {
     let text = include_str!("../../../fixtures/dune-buggy-iso-c.toml");
     let d = vehicle::parse(text, "dune-buggy-iso-c.toml").unwrap();
     let v = vehicle::build(&d, &modes, ChassisModel::Flexible { modes: None }).unwrap();
-    let once = || {
+    let run_with = |threaded: bool| {
         let mut s = Solver::new(
             vehicle::build(&d, &modes, ChassisModel::Flexible { modes: None })
                 .unwrap()
                 .model,
         );
+        s.set_sample_thread(threaded);
         let (sum, err) = run(&v, &mut s, &RunOptions::from_vehicle(&v), |_, _| {
             Control::Continue
         });
         assert!(err.is_none(), "{err:?}");
         sum
     };
+    let once = || run_with(true);
     let s = once();
     eprintln!(
         "ride, class C, 10 m/s, 20 s, 4 modes: {} steps, {} rejected, {} f-evals, {} events, wall {:.1} ms, {:.1}x real time",
@@ -144,6 +151,7 @@ fn ride(c: &mut Criterion) {
     let mut g = c.benchmark_group("ride_iso_c_20s");
     g.sample_size(10);
     g.bench_function("4_modes", |b| b.iter(once));
+    g.bench_function("4_modes_serial", |b| b.iter(|| run_with(false)));
     g.finish();
 }
 

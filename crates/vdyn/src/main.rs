@@ -77,6 +77,12 @@ struct Cli {
     /// Print the linear analysis at static equilibrium (modes, damping, FRFs) and exit.
     #[arg(long)]
     linear: bool,
+    /// Take the Adams steps and evaluate the output samples on one thread. By default,
+    /// on a machine with more than one core, the steps run on a thread of their own
+    /// beside the samples' evaluation (the same results bit for bit); a sweep that
+    /// already runs one job per core gains nothing from the second thread.
+    #[arg(long)]
+    serial: bool,
 }
 
 fn main() {
@@ -248,6 +254,9 @@ fn real_main() -> Result<i32> {
     // The model is built once: the log's metadata above was its last use through the
     // vehicle; from here it is the solver's (and each sample's).
     let mut solver = Solver::new(veh.take_model());
+    if cli.serial {
+        solver.set_sample_thread(false);
+    }
 
     let stop = Arc::new(AtomicBool::new(false));
     {

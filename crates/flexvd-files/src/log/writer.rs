@@ -7,13 +7,14 @@
 //!
 //! Chunks are zstd-compressed (level [`ZSTD_LEVEL`]), at most [`CHUNK_SIZE`], and flushed every [`FLUSH_EVERY`]
 //! samples so that a killed run loses at most that much (plus the samples still queued
-//! for the writer thread, at most [`QUEUED_SAMPLES`]).
+//! for the writer thread, at most [`QUEUED_SAMPLES`], and those not yet handed over, fewer
+//! than [`HAND_OVER_EVERY`]).
 //!
 //! The MCAP records are written on a writer thread: the run hands over each sample's
 //! encoded messages and goes on (mcap's chunk writing and the copy into zstd's input were
 //! ~7 % of the run's thread), and zstd compresses there too, without worker threads. The
 //! records, their order and so the file's bytes are the same as when written in line. A
-//! write error stops the thread; the run learns of it at the next sample it hands over,
+//! write error stops the thread; the run learns of it at the next samples it hands over,
 //! with the error's cause, and the log keeps what was flushed.
 
 use super::channels::{CHANNELS, Channel, RunStatus};
@@ -39,6 +40,10 @@ pub const CHUNK_SIZE: u64 = 128 * 1024;
 
 /// Samples handed to the writer thread and not yet written, at most (the run waits beyond).
 pub const QUEUED_SAMPLES: usize = 32;
+/// Samples per hand-over to the writer thread: each hand-over may wake the thread, a
+/// system call that costs tens of microseconds on a virtual machine. A flush hands over at
+/// once, so what a killed run loses stays bounded as before.
+pub const HAND_OVER_EVERY: usize = 8;
 
 type McapWriter = mcap::Writer<BufWriter<File>>;
 
@@ -61,7 +66,7 @@ struct Worker {
 
 impl Worker {
     fn spawn(mut w: McapWriter, partial: PathBuf) -> Result<Self, LogError> {
-        let (tx, rx) = sync_channel::<Vec<Job>>(QUEUED_SAMPLES);
+        let (tx, rx) = sync_channel::<Vec<Job>>(QUEUED_SAMPLES.div_ceil(HAND_OVER_EVERY));
         let path = partial.clone();
         let handle = std::thread::Builder::new()
             .name("mcap-writer".into())
@@ -134,6 +139,8 @@ pub struct LogWriter {
     channels: [u16; CHANNELS.len()],
     seq: u32,
     since_flush: usize,
+    /// Samples since the last hand-over to the writer thread.
+    since_hand_over: usize,
 }
 
 impl LogWriter {
@@ -212,6 +219,7 @@ impl LogWriter {
             channels,
             seq: 0,
             since_flush: 0,
+            since_hand_over: 0,
         })
     }
 
@@ -243,20 +251,25 @@ impl LogWriter {
         Ok(())
     }
 
-    /// Marks the end of one output sample (all its channels written) and hands it to the
-    /// writer thread; a chunk is flushed every [`FLUSH_EVERY`] samples. An error of the
-    /// writer thread (e.g. a full disk) comes back here.
+    /// Marks the end of one output sample (all its channels written); every
+    /// [`HAND_OVER_EVERY`] samples hands them to the writer thread, and a chunk is flushed
+    /// every [`FLUSH_EVERY`] samples. An error of the writer thread (e.g. a full disk)
+    /// comes back here, at the next hand-over.
     pub fn end_sample(&mut self) -> Result<(), LogError> {
         self.since_flush += 1;
+        self.since_hand_over += 1;
         if self.since_flush >= FLUSH_EVERY {
             self.since_flush = 0;
             self.batch.push(Job::Flush);
+        } else if self.since_hand_over < HAND_OVER_EVERY {
+            return Ok(());
         }
         self.hand_over()
     }
 
     /// Sends the pending messages to the writer thread; if it has stopped, its error.
     fn hand_over(&mut self) -> Result<(), LogError> {
+        self.since_hand_over = 0;
         let batch = std::mem::take(&mut self.batch);
         let Some(worker) = self.worker.as_ref() else {
             return Err(self.stopped());
@@ -319,6 +332,9 @@ impl Drop for LogWriter {
     /// A log dropped without `finish` (a run stopped by a write error): the thread
     /// writes what it was handed and the MCAP writer closes the file as it did in line.
     fn drop(&mut self) {
+        if !self.batch.is_empty() {
+            let _ = self.hand_over();
+        }
         if let Some(w) = self.worker.take() {
             let _ = w.join(&self.partial);
         }
