@@ -52,25 +52,6 @@ impl MarkerState {
         }
     }
 
-    /// Copies every field of `other` (the same body: the same sizes), allocating nothing.
-    pub fn copy_from(&mut self, other: &MarkerState) {
-        self.position = other.position;
-        self.velocity = other.velocity;
-        // As slices: nalgebra's `copy_from` walks the entries one by one.
-        self.jac_pos
-            .as_mut_slice()
-            .copy_from_slice(other.jac_pos.as_slice());
-        self.conv_pos = other.conv_pos;
-        self.axes = other.axes;
-        self.axes_dot = other.axes_dot;
-        for k in 0..3 {
-            self.jac_axes[k]
-                .as_mut_slice()
-                .copy_from_slice(other.jac_axes[k].as_slice());
-        }
-        self.conv_axes = other.conv_axes;
-    }
-
     /// A ground marker: fixed point and axes, no coordinates.
     pub fn set_ground(&mut self, m: &Marker) {
         self.position = m.point;

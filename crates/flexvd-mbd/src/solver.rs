@@ -9,13 +9,11 @@ use crate::error::{Failure, SolveError};
 use crate::force::ForceInput;
 use crate::integrator::adams::{Adams, AdamsSettings};
 use crate::integrator::{Stats, StepInfo, reference};
-use crate::joint::JointState;
-use crate::marker::MarkerState;
 use crate::model::Model;
 use crate::projection::{project, project_detailed};
 use crate::settings::{DriftControl, Method};
 use crate::system::MbdSystem;
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 
 /// What the per-sample callback wants next.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -115,6 +113,9 @@ pub struct Solver {
     /// Statistics of the reference integrator's runs (the Adams keeps its own).
     reference_stats: Stats,
     samples_residual: (f64, f64),
+    /// Samples accepted within the projection tolerance as interpolated, and the largest
+    /// residual so accepted.
+    samples_accepted: (usize, f64),
 }
 
 /// What evaluating and emitting the output samples changes.
@@ -122,15 +123,20 @@ struct SampleSide<'a> {
     model: &'a Model,
     data: &'a mut Data,
     residual: &'a mut (f64, f64),
+    accepted: &'a mut (usize, f64),
     next: &'a mut u64,
 }
 
 impl SampleSide<'_> {
-    /// Evaluates the sample at `t` from its state `y` (interpolated and projected by
-    /// [`Stepper::sample_state`]) and hands it to the callback.
+    /// Evaluates the sample from its interpolated state: projected onto the constraints
+    /// (drift control by projection) with the step's factorization that came with it,
+    /// exactly as in the steps' data, then `forward`. The interpolant between two
+    /// projected step ends mostly meets the tolerance already: then the projection costs
+    /// one evaluation of the joints (and renormalizes the Euler parameters), `forward`
+    /// reuses it, and `accepted` counts the sample and its residual. Then the callback.
     fn emit(
         &mut self,
-        job: &Job,
+        job: &mut Job,
         on_sample: &mut dyn FnMut(&Sample) -> Control,
     ) -> Result<Control, SolveError> {
         let (model, data) = (self.model, &mut *self.data);
@@ -139,16 +145,17 @@ impl SampleSide<'_> {
         data.t = t;
         data.q.as_mut_slice().copy_from_slice(&y[..n]);
         data.qdot.as_mut_slice().copy_from_slice(&y[n..]);
-        if job.joints_valid {
-            let joint_markers = data.markers.iter_mut().zip(&model.joint_marker);
-            let to = joint_markers.filter(|(_, j)| **j).map(|(m, _)| m);
-            for (to, from) in to.zip(&job.markers) {
-                to.copy_from(from);
+        if let DriftControl::Projection {
+            tolerance,
+            max_iterations,
+        } = model.settings.integrator.drift
+        {
+            job.factor.swap_into(data);
+            let p = project_detailed(model, data, tolerance, max_iterations);
+            if !p.corrected {
+                self.accepted.0 += 1;
+                self.accepted.1 = self.accepted.1.max(p.position).max(p.velocity);
             }
-            for (to, from) in data.joints.iter_mut().zip(&job.joints) {
-                to.copy_from(from);
-            }
-            data.mark_joints_evaluated();
         }
         let bg = match model.settings.integrator.drift {
             DriftControl::Baumgarte { alpha, beta } => Some((alpha, beta)),
@@ -168,18 +175,15 @@ impl SampleSide<'_> {
     }
 }
 
-/// A sample the step thread interpolated: its time, state `[q, qdot]` and the step it lies
-/// in; and, where the projection left them evaluated at that very state, the joints'
-/// markers (in the order of the model's joint markers) and constraint blocks, so that the
-/// sample's `forward` skips them as it does after a projection in its own data.
+/// A sample the step thread interpolated: its time, state `[q, qdot]` (not projected yet),
+/// the step it lies in, and the steps' factorization at that moment (the latest step's),
+/// which the sample's projection reuses as it would in the steps' data.
 #[derive(Debug, Clone)]
 struct Job {
     t: f64,
     y: Vec<f64>,
     step: StepInfo,
-    joints_valid: bool,
-    markers: Vec<MarkerState>,
-    joints: Vec<JointState>,
+    factor: Factor,
 }
 
 impl Job {
@@ -189,9 +193,12 @@ impl Job {
             t: 0.0,
             y: vec![],
             step: StepInfo::default(),
-            joints_valid: false,
-            markers: vec![],
-            joints: vec![],
+            factor: Factor {
+                schur: DMatrix::zeros(0, 0),
+                y_i: vec![],
+                y_j: vec![],
+                valid: false,
+            },
         }
     }
 
@@ -201,13 +208,48 @@ impl Job {
             t: 0.0,
             y: vec![0.0; 2 * model.n_q],
             step: StepInfo::default(),
-            joints_valid: false,
-            markers: (d.markers.iter().zip(&model.joint_marker))
-                .filter(|(_, j)| **j)
-                .map(|(m, _)| m.clone())
-                .collect(),
-            joints: d.joints,
+            factor: Factor {
+                schur: d.schur,
+                y_i: d.y_i,
+                y_j: d.y_j,
+                valid: false,
+            },
         }
+    }
+}
+
+/// What the projection reads of a `forward`: the Schur complement's factor and the
+/// bodies' `P J^T` blocks (`Data::schur`, `y_i`, `y_j`, `factor_valid`).
+#[derive(Debug, Clone)]
+struct Factor {
+    schur: DMatrix<f64>,
+    y_i: Vec<DMatrix<f64>>,
+    y_j: Vec<DMatrix<f64>>,
+    valid: bool,
+}
+
+impl Factor {
+    /// Copies `data`'s (the same model: the same sizes; as slices, allocating nothing).
+    fn copy_from(&mut self, data: &Data) {
+        self.valid = data.factor_valid;
+        self.schur
+            .as_mut_slice()
+            .copy_from_slice(data.schur.as_slice());
+        for (to, from) in self.y_i.iter_mut().zip(&data.y_i) {
+            to.as_mut_slice().copy_from_slice(from.as_slice());
+        }
+        for (to, from) in self.y_j.iter_mut().zip(&data.y_j) {
+            to.as_mut_slice().copy_from_slice(from.as_slice());
+        }
+    }
+
+    /// Gives `data` this factorization (swapping the buffers: `data`'s own is recomputed
+    /// by its next `forward` anyway).
+    fn swap_into(&mut self, data: &mut Data) {
+        std::mem::swap(&mut self.schur, &mut data.schur);
+        std::mem::swap(&mut self.y_i, &mut data.y_i);
+        std::mem::swap(&mut self.y_j, &mut data.y_j);
+        data.factor_valid = self.valid;
     }
 }
 
@@ -283,7 +325,6 @@ impl Solver {
                 adams,
                 yout: vec![0.0; n],
                 regimes: vec![0; nf],
-                samples_accepted: (0, 0.0),
             },
             sample_data,
             shows_sample: false,
@@ -296,6 +337,7 @@ impl Solver {
             initialized: false,
             reference_stats: Stats::default(),
             samples_residual: (0.0, 0.0),
+            samples_accepted: (0, 0.0),
         }
     }
 
@@ -325,8 +367,8 @@ impl Solver {
         };
         s.max_position_residual = s.max_position_residual.max(self.samples_residual.0);
         s.max_velocity_residual = s.max_velocity_residual.max(self.samples_residual.1);
-        s.samples_within_tolerance = self.st.samples_accepted.0;
-        s.max_accepted_sample_residual = self.st.samples_accepted.1;
+        s.samples_within_tolerance = self.samples_accepted.0;
+        s.max_accepted_sample_residual = self.samples_accepted.1;
         s
     }
     pub fn energy(&self) -> Energy {
@@ -545,10 +587,10 @@ impl Solver {
                 _ => break,
             }
             match self.pending.pop_front() {
-                Some(Ok(job)) => {
+                Some(Ok(mut job)) => {
                     rest = &rest[1..];
                     out.sample_failed = true;
-                    let ctl = self.sample_side().1.emit(&job, on_sample)?;
+                    let ctl = self.sample_side().1.emit(&mut job, on_sample)?;
                     out.sample_failed = false;
                     out.count += 1;
                     if ctl == Control::Stop {
@@ -576,6 +618,7 @@ impl Solver {
                 model: &self.model,
                 data: &mut self.sample_data,
                 residual: &mut self.samples_residual,
+                accepted: &mut self.samples_accepted,
                 next: &mut self.next_sample,
             },
         )
@@ -596,7 +639,7 @@ impl Solver {
                     .inspect_err(|_| out.step_failed = true)?;
                 st.sample_state(side.model, ts, &mut job);
                 out.sample_failed = true;
-                let ctl = side.emit(&job, on_sample)?;
+                let ctl = side.emit(&mut job, on_sample)?;
                 out.sample_failed = false;
                 out.count += 1;
                 if ctl == Control::Stop {
@@ -610,16 +653,17 @@ impl Solver {
         result
     }
 
-    /// The Adams steps on a scoped thread of their own, which also interpolates and
-    /// projects each sample's state ([`Stepper::sample_state`]) and queues it, in batches
-    /// of `BATCH_SAMPLES` (each hand-over wakes the other thread, which costs more than a
-    /// sample's state on a virtual machine) at most `QUEUED_BATCHES` ahead; the batches go
-    /// back and forth, so the steady state allocates nothing. The calling thread evaluates
-    /// the samples in order and calls the callback. Both do the serial run's operations in
-    /// the serial run's data, so every sample is the serial one bit for bit. A step
-    /// failure arrives in its place, after every sample before it. When the callback
-    /// stops, the step thread stops at its next step or sample; what it has queued by
-    /// then is kept for the next run (`pending`).
+    /// The Adams steps on a scoped thread of their own, which also interpolates each
+    /// sample's state ([`Stepper::sample_state`], with the step's factorization for its
+    /// projection) and queues it, in batches of `BATCH_SAMPLES` (each hand-over wakes the
+    /// other thread, which costs more than a sample's state on a virtual machine) at most
+    /// `QUEUED_BATCHES` ahead; the batches go back and forth, so the steady state
+    /// allocates nothing. The calling thread projects and evaluates the samples in order
+    /// and calls the callback. Both do the serial run's operations on the serial run's
+    /// numbers, so every sample is the serial one bit for bit. A step failure arrives in
+    /// its place, after every sample before it. When the callback stops, the step thread
+    /// stops at its next step or sample; what it has queued by then is kept for the next
+    /// run (`pending`).
     fn run_adams_threaded(
         &mut self,
         samples: &[f64],
@@ -675,7 +719,7 @@ impl Solver {
             });
             // Ends when the step thread has dropped its sender (done, failed or stopped).
             for mut batch in full_rx.iter() {
-                for job in &batch.jobs[..batch.len] {
+                for job in batch.jobs[..batch.len].iter_mut() {
                     if out.stopped {
                         pending.push_back(Ok(job.clone()));
                         continue;
@@ -824,9 +868,6 @@ struct Stepper {
     /// Interpolated states for event location.
     yout: Vec<f64>,
     regimes: Vec<u32>,
-    /// Samples accepted within the projection tolerance as interpolated, and the largest
-    /// residual so accepted.
-    samples_accepted: (usize, f64),
 }
 
 impl Stepper {
@@ -864,53 +905,21 @@ impl Stepper {
     }
 
     /// The output sample's state `[q, qdot]` at `ts` within the last step (its end
-    /// exactly if `ts` is it): the Adams interpolant (the method's own polynomial),
-    /// projected onto the constraints if drift control is projection. The projection runs
-    /// in the steps' data and reuses its factorization (the latest step's), as a step's
-    /// own projection does. The interpolant between two projected step ends mostly meets
-    /// the tolerance already: then the projection costs one evaluation of the joints (and
-    /// renormalizes the Euler parameters), and `samples_accepted` counts the sample and
-    /// its residual.
-    /// The job gets the state, and the joints' stages where the projection left them
-    /// evaluated at it.
+    /// exactly if `ts` is it): the Adams interpolant (the method's own polynomial), with
+    /// the latest step's factorization for its projection ([`SampleSide::emit`]).
     fn sample_state(&mut self, model: &Model, ts: f64, job: &mut Job) {
         job.t = ts;
         job.step = self.adams.last_step();
-        job.joints_valid = false;
-        let y = &mut job.y;
         if self.adams.t() == ts {
-            y.copy_from_slice(self.adams.y());
+            job.y.copy_from_slice(self.adams.y());
         } else {
-            self.adams.interpolate(ts, y);
+            self.adams.interpolate(ts, &mut job.y);
         }
-        if let DriftControl::Projection {
-            tolerance,
-            max_iterations,
-        } = model.settings.integrator.drift
-        {
-            let n = model.n_q;
-            let d = &mut self.data;
-            d.t = ts;
-            d.q.as_mut_slice().copy_from_slice(&y[..n]);
-            d.qdot.as_mut_slice().copy_from_slice(&y[n..]);
-            let p = project_detailed(model, d, tolerance, max_iterations);
-            if !p.corrected {
-                self.samples_accepted.0 += 1;
-                self.samples_accepted.1 = self.samples_accepted.1.max(p.position).max(p.velocity);
-            }
-            y[..n].copy_from_slice(d.q.as_slice());
-            y[n..].copy_from_slice(d.qdot.as_slice());
-            if d.joints_evaluated() {
-                let joint_markers = d.markers.iter().zip(&model.joint_marker);
-                let from = joint_markers.filter(|(_, j)| **j).map(|(m, _)| m);
-                for (to, from) in job.markers.iter_mut().zip(from) {
-                    to.copy_from(from);
-                }
-                for (to, from) in job.joints.iter_mut().zip(&d.joints) {
-                    to.copy_from(from);
-                }
-                job.joints_valid = true;
-            }
+        if matches!(
+            model.settings.integrator.drift,
+            DriftControl::Projection { .. }
+        ) {
+            job.factor.copy_from(&self.data);
         }
     }
 

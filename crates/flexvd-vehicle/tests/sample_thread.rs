@@ -1,6 +1,7 @@
 //! The step thread (issue 14): `Solver::run` takes the Adams steps on a thread of their own
-//! (which also interpolates and projects each sample's state) while the calling thread
-//! evaluates the samples and calls the callback. On the 4 s paper run (flexible chassis,
+//! (which also interpolates each sample's state and hands it over with the step's
+//! factorization) while the calling thread projects and evaluates the samples and calls
+//! the callback. On the 4 s paper run (flexible chassis,
 //! bump stops and their events, projection) the threaded run must be the serial one bit
 //! for bit: every sample's time, state, accelerations, multipliers and force values, the
 //! step it lies in, the statistics, and the state `data()` shows afterwards (tolerance 0:

@@ -94,20 +94,6 @@ pub struct JointState {
 }
 
 impl JointState {
-    /// Copies every field of `other` (the same joint: the same sizes), allocating nothing.
-    pub fn copy_from(&mut self, other: &JointState) {
-        self.phi.copy_from_slice(&other.phi);
-        self.phi_dot.copy_from_slice(&other.phi_dot);
-        self.gamma.copy_from_slice(&other.gamma);
-        // As slices: nalgebra's `copy_from` walks the entries one by one.
-        self.jac_i
-            .as_mut_slice()
-            .copy_from_slice(other.jac_i.as_slice());
-        self.jac_j
-            .as_mut_slice()
-            .copy_from_slice(other.jac_j.as_slice());
-    }
-
     pub fn new(m: usize, n_i: usize, n_j: usize) -> Self {
         Self {
             phi: vec![0.0; m],
