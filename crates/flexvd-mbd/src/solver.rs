@@ -680,7 +680,7 @@ impl Solver {
                 .send(Batch::new(&self.model))
                 .expect("the channel has room for every batch");
         }
-        let mut free_tx = Some(free_tx);
+        let free_tx = Some(free_tx);
         let mut failure = None;
         let mut pending = std::collections::VecDeque::new();
         let (st, mut side) = self.sample_side();
@@ -717,6 +717,9 @@ impl Solver {
                     let _ = full_tx.send(batch);
                 }
             });
+            // Owned here, so that a panicking callback drops them on its way out: the step
+            // thread then fails to hand over, returns, and the scope can join it.
+            let (full_rx, mut free_tx) = (full_rx, free_tx);
             // Ends when the step thread has dropped its sender (done, failed or stopped).
             for mut batch in full_rx.iter() {
                 for job in batch.jobs[..batch.len].iter_mut() {

@@ -169,3 +169,28 @@ fn a_step_failure_comes_after_every_sample_before_it() {
     assert!(out[0].0 == out[1].0, "the same samples before the failure");
     assert_eq!(out[0].1, out[1].1, "the same failure");
 }
+
+/// A callback that panics ends the run with that panic (the step thread notices that the
+/// samples are no longer taken, returns, and is joined), instead of a step thread blocked
+/// forever on a full queue.
+#[test]
+fn a_panicking_callback_does_not_hang_the_step_thread() {
+    let v = vehicle();
+    let mut s = solver(&v, true);
+    let mut seen = 0;
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        run(&v, &mut s, &RunOptions::from_vehicle(&v), |_, _| {
+            seen += 1;
+            if seen == 100 {
+                panic!("the callback's own failure");
+            }
+            Control::Continue
+        })
+    }));
+    let e = r.expect_err("the panic comes back");
+    assert_eq!(
+        e.downcast_ref::<&str>(),
+        Some(&"the callback's own failure")
+    );
+    assert_eq!(seen, 100);
+}
