@@ -102,9 +102,6 @@ pub struct Solver {
     y: Vec<f64>,
     /// The serial run's sample hand-over from the steps to the samples.
     job: Job,
-    /// Samples the step thread had interpolated when the callback asked to stop, in
-    /// order: the next run emits them first (`Self::run_adams_threaded`).
-    pending: std::collections::VecDeque<Result<Job, SolveError>>,
     /// Run the Adams steps on a thread of their own beside the samples' evaluation.
     sample_thread: bool,
     t0: f64,
@@ -124,13 +121,17 @@ struct SampleSide<'a> {
     data: &'a mut Data,
     residual: &'a mut (f64, f64),
     accepted: &'a mut (usize, f64),
+    /// Index of the next sample on the grid `t0 + k / rate`.
     next: &'a mut u64,
+    t0: f64,
 }
 
 impl SampleSide<'_> {
     /// Evaluates the sample from its interpolated state: projected onto the constraints
-    /// (drift control by projection) with the step's factorization that came with it,
-    /// exactly as in the steps' data, then `forward`. The interpolant between two
+    /// (drift control by projection) with the latest step's factorization that came with
+    /// it, then `forward`. (Before the step thread, a second sample within one step reused
+    /// the first sample's factorization instead; that changes a corrected sample by
+    /// round-off at most, and the paper and ride logs came out byte-identical.) The interpolant between two
     /// projected step ends mostly meets the tolerance already: then the projection costs
     /// one evaluation of the joints (and renormalizes the Euler parameters), `forward`
     /// reuses it, and `accepted` counts the sample and its residual. Then the callback.
@@ -150,7 +151,7 @@ impl SampleSide<'_> {
             max_iterations,
         } = model.settings.integrator.drift
         {
-            job.factor.swap_into(data);
+            job.factor.copy_into(data);
             let p = project_detailed(model, data, tolerance, max_iterations);
             if !p.corrected {
                 self.accepted.0 += 1;
@@ -165,7 +166,12 @@ impl SampleSide<'_> {
         let r = residuals(model, data);
         self.residual.0 = self.residual.0.max(r.position);
         self.residual.1 = self.residual.1.max(r.velocity);
-        *self.next += 1;
+        // An end time off the grid is a sample of its own, not the grid's next one.
+        let rate = model.settings.output.sample_rate;
+        let on_grid = self.t0 + *self.next as f64 / rate;
+        if (t - on_grid).abs() <= 1e-9 / rate {
+            *self.next += 1;
+        }
         Ok(on_sample(&Sample {
             t,
             model: self.model,
@@ -184,25 +190,15 @@ struct Job {
     y: Vec<f64>,
     step: StepInfo,
     factor: Factor,
+    /// The step thread's integrator and force regimes at this sample (threaded runs
+    /// only; see [`Stepper::rewind_to`]).
+    adams: Option<Box<Adams>>,
+    regimes: Vec<u32>,
 }
 
 impl Job {
-    /// A placeholder while the solver's own job is lent out.
-    fn empty() -> Self {
-        Self {
-            t: 0.0,
-            y: vec![],
-            step: StepInfo::default(),
-            factor: Factor {
-                schur: DMatrix::zeros(0, 0),
-                y_i: vec![],
-                y_j: vec![],
-                valid: false,
-            },
-        }
-    }
-
-    fn new(model: &Model) -> Self {
+    /// A job for `model`; with room for the step thread's state if `adams` is given.
+    fn new(model: &Model, adams: Option<&Adams>) -> Self {
         let d = Data::new(model);
         Self {
             t: 0.0,
@@ -214,6 +210,8 @@ impl Job {
                 y_j: d.y_j,
                 valid: false,
             },
+            adams: adams.map(|a| Box::new(a.clone())),
+            regimes: vec![0; model.forces.len()],
         }
     }
 }
@@ -243,13 +241,18 @@ impl Factor {
         }
     }
 
-    /// Gives `data` this factorization (swapping the buffers: `data`'s own is recomputed
-    /// by its next `forward` anyway).
-    fn swap_into(&mut self, data: &mut Data) {
-        std::mem::swap(&mut self.schur, &mut data.schur);
-        std::mem::swap(&mut self.y_i, &mut data.y_i);
-        std::mem::swap(&mut self.y_j, &mut data.y_j);
+    /// Gives `data` this factorization (as slices, allocating nothing).
+    fn copy_into(&self, data: &mut Data) {
         data.factor_valid = self.valid;
+        data.schur
+            .as_mut_slice()
+            .copy_from_slice(self.schur.as_slice());
+        for (to, from) in data.y_i.iter_mut().zip(&self.y_i) {
+            to.as_mut_slice().copy_from_slice(from.as_slice());
+        }
+        for (to, from) in data.y_j.iter_mut().zip(&self.y_j) {
+            to.as_mut_slice().copy_from_slice(from.as_slice());
+        }
     }
 }
 
@@ -276,6 +279,16 @@ const BATCH_SAMPLES: usize = 8;
 /// past its last sample.
 const QUEUED_BATCHES: usize = 4;
 
+/// Sets the flag when dropped: the calling thread's side of a threaded run tells the step
+/// thread to stop however it leaves (also by a panic of the callback).
+struct StopOnDrop<'a>(&'a std::sync::atomic::AtomicBool);
+
+impl Drop for StopOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+}
+
 /// A batch of samples' states from the step thread; `error` ends the run after them.
 #[derive(Debug)]
 struct Batch {
@@ -285,9 +298,11 @@ struct Batch {
 }
 
 impl Batch {
-    fn new(model: &Model) -> Self {
+    fn new(model: &Model, adams: &Adams) -> Self {
         Self {
-            jobs: (0..BATCH_SAMPLES).map(|_| Job::new(model)).collect(),
+            jobs: (0..BATCH_SAMPLES)
+                .map(|_| Job::new(model, Some(adams)))
+                .collect(),
             len: 0,
             error: None,
         }
@@ -316,7 +331,7 @@ impl Solver {
         let n = 2 * model.n_q;
         let nf = model.forces.len();
         let sample_data = Data::new(&model);
-        let job = Job::new(&model);
+        let job = Job::new(&model, None);
         Self {
             model,
             st: Stepper {
@@ -330,7 +345,6 @@ impl Solver {
             shows_sample: false,
             y: vec![0.0; n],
             job,
-            pending: Default::default(),
             sample_thread: std::thread::available_parallelism().is_ok_and(|n| n.get() > 1),
             t0: 0.0,
             next_sample: 0,
@@ -437,7 +451,6 @@ impl Solver {
         self.st.update_regimes(&self.model);
         self.t0 = t0;
         self.next_sample = 0;
-        self.pending.clear();
         self.initialized = true;
         Ok(report)
     }
@@ -469,8 +482,9 @@ impl Solver {
     /// Whether `run` takes the Adams steps on a thread of their own while the calling
     /// thread evaluates the output samples and calls the callback (the default where the
     /// machine has more than one core), or does both on the calling thread. The results
-    /// are the same bit for bit either way (`tests/sample_thread.rs`); the thread pays
-    /// where cores are idle, not in a sweep that already runs a job per core.
+    /// are the same bit for bit either way, the samples, the statistics and where a
+    /// stopped run stands (`tests/sample_thread.rs`); the thread pays where cores are
+    /// idle, not in a sweep that already runs a job per core.
     pub fn set_sample_thread(&mut self, on: bool) {
         self.sample_thread = on;
     }
@@ -544,17 +558,13 @@ impl Solver {
             steps0: self.st.adams.stats.steps,
             ..Default::default()
         };
-        let result = self
-            .run_pending(samples, on_sample, &mut out)
-            .and_then(|rest| {
-                if out.stopped || rest.is_empty() {
-                    Ok(())
-                } else if self.sample_thread && rest.len() >= MIN_THREADED_SAMPLES {
-                    self.run_adams_threaded(rest, on_sample, &mut out)
-                } else {
-                    self.run_adams_serial(rest, on_sample, &mut out)
-                }
-            });
+        let result = if samples.is_empty() {
+            Ok(())
+        } else if self.sample_thread && samples.len() >= MIN_THREADED_SAMPLES {
+            self.run_adams_threaded(samples, on_sample, &mut out)
+        } else {
+            self.run_adams_serial(samples, on_sample, &mut out)
+        };
         // `data()` shows the last evaluation: the last sample's, or the failed step's.
         if out.step_failed {
             self.shows_sample = false;
@@ -571,47 +581,9 @@ impl Solver {
         })
     }
 
-    /// Emits the samples a stopped threaded run had already interpolated (and its step
-    /// failure, in its place) where they are this run's first; returns the samples left.
-    fn run_pending<'s>(
-        &mut self,
-        samples: &'s [f64],
-        on_sample: &mut dyn FnMut(&Sample) -> Control,
-        out: &mut Emitted,
-    ) -> Result<&'s [f64], SolveError> {
-        let mut rest = samples;
-        while let Some(first) = rest.first() {
-            match self.pending.front() {
-                Some(Ok(job)) if job.t == *first => {}
-                Some(Err(_)) => {}
-                _ => break,
-            }
-            match self.pending.pop_front() {
-                Some(Ok(mut job)) => {
-                    rest = &rest[1..];
-                    out.sample_failed = true;
-                    let ctl = self.sample_side().1.emit(&mut job, on_sample)?;
-                    out.sample_failed = false;
-                    out.count += 1;
-                    if ctl == Control::Stop {
-                        out.stopped = true;
-                        return Ok(rest);
-                    }
-                }
-                Some(Err(e)) => {
-                    out.step_failed = true;
-                    return Err(e);
-                }
-                None => break,
-            }
-        }
-        // Not due in this run (another end time): the integrator has moved on.
-        self.pending.clear();
-        Ok(rest)
-    }
-
     /// The sample side of the solver, apart from the steps' (`Stepper`).
-    fn sample_side(&mut self) -> (&mut Stepper, SampleSide<'_>) {
+    /// And the serial run's job.
+    fn sample_side(&mut self) -> (&mut Stepper, SampleSide<'_>, &mut Job) {
         (
             &mut self.st,
             SampleSide {
@@ -620,7 +592,9 @@ impl Solver {
                 residual: &mut self.samples_residual,
                 accepted: &mut self.samples_accepted,
                 next: &mut self.next_sample,
+                t0: self.t0,
             },
+            &mut self.job,
         )
     }
 
@@ -631,26 +605,21 @@ impl Solver {
         on_sample: &mut dyn FnMut(&Sample) -> Control,
         out: &mut Emitted,
     ) -> Result<(), SolveError> {
-        let mut job = std::mem::replace(&mut self.job, Job::empty());
-        let (st, mut side) = self.sample_side();
-        let result = (|| {
-            for &ts in samples {
-                st.advance_to(side.model, ts, out.steps0)
-                    .inspect_err(|_| out.step_failed = true)?;
-                st.sample_state(side.model, ts, &mut job);
-                out.sample_failed = true;
-                let ctl = side.emit(&mut job, on_sample)?;
-                out.sample_failed = false;
-                out.count += 1;
-                if ctl == Control::Stop {
-                    out.stopped = true;
-                    break;
-                }
+        let (st, mut side, job) = self.sample_side();
+        for &ts in samples {
+            st.advance_to(side.model, ts, out.steps0)
+                .inspect_err(|_| out.step_failed = true)?;
+            st.sample_state(side.model, ts, job, false);
+            out.sample_failed = true;
+            let ctl = side.emit(job, on_sample)?;
+            out.sample_failed = false;
+            out.count += 1;
+            if ctl == Control::Stop {
+                out.stopped = true;
+                break;
             }
-            Ok(())
-        })();
-        self.job = job;
-        result
+        }
+        Ok(())
     }
 
     /// The Adams steps on a scoped thread of their own, which also interpolates each
@@ -661,9 +630,10 @@ impl Solver {
     /// allocates nothing. The calling thread projects and evaluates the samples in order
     /// and calls the callback. Both do the serial run's operations on the serial run's
     /// numbers, so every sample is the serial one bit for bit. A step failure arrives in
-    /// its place, after every sample before it. When the callback stops, the step thread
-    /// stops at its next step or sample; what it has queued by then is kept for the next
-    /// run (`pending`).
+    /// its place, after every sample before it. When the callback stops (or a sample's
+    /// evaluation fails), the step thread stops at its next step or sample and is then
+    /// rewound to the state it had when it handed over that sample (each job carries a
+    /// copy), so that the solver stands where the serial run would.
     fn run_adams_threaded(
         &mut self,
         samples: &[f64],
@@ -677,18 +647,19 @@ impl Solver {
         let (free_tx, free_rx) = sync_channel::<Batch>(QUEUED_BATCHES + 2);
         for _ in 0..QUEUED_BATCHES + 2 {
             free_tx
-                .send(Batch::new(&self.model))
+                .send(Batch::new(&self.model, &self.st.adams))
                 .expect("the channel has room for every batch");
         }
         let free_tx = Some(free_tx);
         let mut failure = None;
-        let mut pending = std::collections::VecDeque::new();
-        let (st, mut side) = self.sample_side();
+        // The job of the sample the callback stopped at (or whose evaluation failed).
+        let mut rewind: Option<Job> = None;
+        let (st, mut side, _) = self.sample_side();
         let model = side.model;
         let stop_flag = &stop;
         let steps0 = out.steps0;
         std::thread::scope(|scope| {
-            scope.spawn(move || {
+            let steps = scope.spawn(move || {
                 let Ok(mut batch) = free_rx.recv() else {
                     return;
                 };
@@ -703,7 +674,7 @@ impl Solver {
                     if stop_flag.load(Ordering::Relaxed) {
                         break;
                     }
-                    st.sample_state(model, ts, &mut batch.jobs[batch.len]);
+                    st.sample_state(model, ts, &mut batch.jobs[batch.len], true);
                     batch.len += 1;
                     if batch.len == BATCH_SAMPLES {
                         if full_tx.send(batch).is_err() {
@@ -720,14 +691,12 @@ impl Solver {
             // Owned here, so that a panicking callback drops them on its way out: the step
             // thread then fails to hand over, returns, and the scope can join it.
             let (full_rx, mut free_tx) = (full_rx, free_tx);
+            // And tells the step thread to stop at its next step (a panicking callback too).
+            let _stop_on_exit = StopOnDrop(stop_flag);
             // Ends when the step thread has dropped its sender (done, failed or stopped).
             for mut batch in full_rx.iter() {
                 for job in batch.jobs[..batch.len].iter_mut() {
-                    if out.stopped {
-                        pending.push_back(Ok(job.clone()));
-                        continue;
-                    }
-                    if failure.is_some() {
+                    if out.stopped || failure.is_some() {
                         break;
                     }
                     out.sample_failed = true;
@@ -739,19 +708,19 @@ impl Solver {
                                 out.stopped = true;
                                 stop.store(true, Ordering::Relaxed);
                                 free_tx = None;
+                                rewind = Some(job.clone());
                             }
                         }
                         Err(e) => {
                             failure = Some(e);
                             stop.store(true, Ordering::Relaxed);
                             free_tx = None;
+                            rewind = Some(job.clone());
                         }
                     }
                 }
                 if let Some(e) = batch.error.take() {
-                    if out.stopped {
-                        pending.push_back(Err(e));
-                    } else if failure.is_none() {
+                    if !out.stopped && failure.is_none() {
                         out.step_failed = true;
                         failure = Some(e);
                     }
@@ -761,8 +730,17 @@ impl Solver {
                     let _ = tx.send(batch);
                 }
             }
+            // A panic of the step thread comes back as itself (the scope would replace it
+            // by a message of its own).
+            if let Err(payload) = steps.join() {
+                std::panic::resume_unwind(payload);
+            }
         });
-        self.pending = pending;
+        // The step thread went on past the sample the run ended at: back to where it was
+        // then, as the serial run is (the same state, statistics and next steps).
+        if let Some(job) = rewind {
+            self.st.rewind_to(&job);
+        }
         failure.map_or(Ok(()), Err)
     }
 
@@ -847,7 +825,13 @@ impl Solver {
             wall_time: wall,
             ..self.reference_stats.clone()
         };
-        self.next_sample += emitted as u64;
+        // An end time off the grid is a sample of its own, not the grid's next one.
+        let rate = self.model.settings.output.sample_rate;
+        for &t in &samples[..emitted.min(samples.len())] {
+            if (t - self.sample_time(self.next_sample)).abs() <= 1e-9 / rate {
+                self.next_sample += 1;
+            }
+        }
         self.y.copy_from_slice(&y);
         self.st.data.t = t;
         Ok(RunReport {
@@ -910,9 +894,16 @@ impl Stepper {
     /// The output sample's state `[q, qdot]` at `ts` within the last step (its end
     /// exactly if `ts` is it): the Adams interpolant (the method's own polynomial), with
     /// the latest step's factorization for its projection ([`SampleSide::emit`]).
-    fn sample_state(&mut self, model: &Model, ts: f64, job: &mut Job) {
+    /// With `snapshot` (the step thread), the job also keeps the integrator's state and
+    /// the force regimes, for [`Self::rewind_to`].
+    fn sample_state(&mut self, model: &Model, ts: f64, job: &mut Job, snapshot: bool) {
         job.t = ts;
         job.step = self.adams.last_step();
+        if snapshot && let Some(a) = job.adams.as_mut() {
+            a.copy_state_from(&self.adams);
+            a.stats = self.adams.stats.clone();
+            job.regimes.copy_from_slice(&self.regimes);
+        }
         if self.adams.t() == ts {
             job.y.copy_from_slice(self.adams.y());
         } else {
@@ -924,6 +915,20 @@ impl Stepper {
         ) {
             job.factor.copy_from(&self.data);
         }
+    }
+
+    /// Back to the state the step thread had when it handed over `job` (taken with
+    /// `snapshot`): the integrator (its statistics too), the force regimes and the
+    /// factorization the next sample's projection reads. What else the steps' data holds
+    /// is recomputed by the next step (its caches are keyed on the state's bits).
+    fn rewind_to(&mut self, job: &Job) {
+        let Some(a) = job.adams.as_ref() else {
+            return;
+        };
+        self.adams.copy_state_from(a);
+        self.adams.stats = a.stats.clone();
+        self.regimes.copy_from_slice(&job.regimes);
+        job.factor.copy_into(&mut self.data);
     }
 
     /// Regimes of all force elements at `data`; true if any changed.

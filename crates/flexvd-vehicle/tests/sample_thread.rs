@@ -8,8 +8,9 @@
 //! the same operations in the same order on the same data, only on two threads; a sample
 //! taken from a step the other thread had moved past, or a state shared between the
 //! threads, would show as a difference of the size of a step's change). Also: a run the
-//! callback stops resumes where it stopped (the samples the step thread had queued are
-//! emitted by the next run), and a step failure comes after every sample before it.
+//! callback stops stands where the serial one does (the step thread, which ran ahead, is
+//! rewound: the same statistics, and the same samples on resuming, also at an end time
+//! off the sample grid), and a step failure comes after every sample before it.
 
 mod common;
 use flexvd_mbd::{Control, Sample, Solver};
@@ -91,9 +92,14 @@ fn threaded_run_equals_the_serial_run_bit_for_bit() {
     assert_eq!(&last_a[4..], &a[800][4..], "data() shows the last sample");
 }
 
-/// Stops at sample `stop_at`, then runs on to the end: the two runs' samples together are
-/// the uninterrupted run's, bit for bit.
-fn stopped_and_resumed(v: &Vehicle, threaded: bool, stop_at: usize) -> Vec<Record> {
+/// Stops at sample `stop_at`, then runs on to `t_mid` (off the sample grid) and to the end.
+/// Returns every sample and the statistics right after the stop (without wall time).
+fn stopped_and_resumed(
+    v: &Vehicle,
+    threaded: bool,
+    stop_at: usize,
+    t_mid: f64,
+) -> (Vec<Record>, String) {
     let mut s = solver(v, threaded);
     let opts = RunOptions::from_vehicle(v);
     let mut recs = vec![];
@@ -113,32 +119,52 @@ fn stopped_and_resumed(v: &Vehicle, threaded: bool, stop_at: usize) -> Vec<Recor
         recs[stop_at - 1][0],
         "the solver is at the stop"
     );
-    let r = s
-        .run(opts.t_end, |smp| {
-            recs.push(record(smp));
-            Control::Continue
-        })
-        .unwrap();
-    assert!(!r.stopped);
-    assert_eq!(r.samples, 801 - stop_at);
-    recs
+    let mut stats = s.stats();
+    stats.wall_time = Default::default();
+    for t_end in [t_mid, opts.t_end] {
+        let r = s
+            .run(t_end, |smp| {
+                recs.push(record(smp));
+                Control::Continue
+            })
+            .unwrap();
+        assert!(!r.stopped);
+    }
+    (recs, format!("{stats:?}"))
 }
 
 #[test]
 fn a_stopped_run_resumes_where_it_stopped() {
     let v = vehicle();
     let (whole, _, _) = full_run(&v, false);
-    // 300: mid-run on flat ground; 610: on the bump, between events.
+    // 300: mid-run on flat ground; 610: on the bump, between events. Then on to an end
+    // time between two samples, 0.0033 s past one, and to the end.
     for stop_at in [300, 610] {
-        for threaded in [true, false] {
-            let recs = stopped_and_resumed(&v, threaded, stop_at);
-            assert_eq!(recs.len(), whole.len());
-            for (k, (x, y)) in recs.iter().zip(&whole).enumerate() {
+        let t_mid = f64::from_bits(whole[stop_at + 20][0]) + 0.0033;
+        let (serial, stats_serial) = stopped_and_resumed(&v, false, stop_at, t_mid);
+        let (threaded, stats_threaded) = stopped_and_resumed(&v, true, stop_at, t_mid);
+        assert_eq!(stats_threaded, stats_serial, "statistics at the stop");
+        // The serial run is the reference: the uninterrupted run's samples, with the one
+        // off-grid sample at t_mid in between.
+        assert_eq!(serial.len(), whole.len() + 1);
+        let off_grid = stop_at + 21;
+        assert_eq!(serial[off_grid][0], t_mid.to_bits());
+        for (k, x) in serial.iter().enumerate() {
+            let w = if k < off_grid {
+                k
+            } else {
+                k.max(1) - usize::from(k > off_grid)
+            };
+            if k != off_grid {
                 assert!(
-                    x == y,
-                    "sample {k} differs (threaded {threaded}, stopped at {stop_at})"
+                    x == &whole[w],
+                    "serial sample {k} differs (stopped at {stop_at})"
                 );
             }
+        }
+        assert_eq!(threaded.len(), serial.len());
+        for (k, (x, y)) in threaded.iter().zip(&serial).enumerate() {
+            assert!(x == y, "threaded sample {k} differs (stopped at {stop_at})");
         }
     }
 }

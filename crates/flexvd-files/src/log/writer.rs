@@ -10,7 +10,7 @@
 //! for the writer thread, at most [`QUEUED_SAMPLES`], and those not yet handed over, fewer
 //! than [`HAND_OVER_EVERY`]).
 //!
-//! The MCAP records are written on a writer thread: the run hands over each sample's
+//! The MCAP records are written on a writer thread: the run hands over the samples'
 //! encoded messages and goes on (mcap's chunk writing and the copy into zstd's input were
 //! ~7 % of the run's thread), and zstd compresses there too, without worker threads. The
 //! records, their order and so the file's bytes are the same as when written in line. A
@@ -130,8 +130,11 @@ pub fn partial_path(path: &Path) -> PathBuf {
 pub struct LogWriter {
     /// `None` after `finish`, or after the writer thread stopped on an error.
     worker: Option<Worker>,
-    /// The current sample's messages, handed over at `end_sample`.
+    /// The messages not handed over yet (up to [`HAND_OVER_EVERY`] samples, and the
+    /// current one's); the first `complete` of them are whole samples or messages of
+    /// their own (what a dropped log still writes).
     batch: Vec<Job>,
+    complete: usize,
     /// The `.partial` file's handle that holds the lock (the writer has a duplicate).
     lock: File,
     path: PathBuf,
@@ -213,6 +216,7 @@ impl LogWriter {
         Ok(Self {
             worker: Some(Worker::spawn(w, partial.clone())?),
             batch: Vec::new(),
+            complete: 0,
             lock,
             path: path.to_owned(),
             partial,
@@ -234,7 +238,13 @@ impl LogWriter {
             path: self.partial.clone(),
             message: e.to_string(),
         })?;
-        self.put_encoded(channel, t, &data)
+        // Outside a sample (the road profile, the status) a message is complete by itself.
+        let in_sample = self.batch.len() > self.complete;
+        self.put_encoded(channel, t, &data)?;
+        if !in_sample {
+            self.complete = self.batch.len();
+        }
+        Ok(())
     }
 
     /// Writes one message already encoded as the channel's JSON (`data`, the bytes of one
@@ -256,6 +266,7 @@ impl LogWriter {
     /// every [`FLUSH_EVERY`] samples. An error of the writer thread (e.g. a full disk)
     /// comes back here, at the next hand-over.
     pub fn end_sample(&mut self) -> Result<(), LogError> {
+        self.complete = self.batch.len();
         self.since_flush += 1;
         self.since_hand_over += 1;
         if self.since_flush >= FLUSH_EVERY {
@@ -270,6 +281,7 @@ impl LogWriter {
     /// Sends the pending messages to the writer thread; if it has stopped, its error.
     fn hand_over(&mut self) -> Result<(), LogError> {
         self.since_hand_over = 0;
+        self.complete = 0;
         let batch = std::mem::take(&mut self.batch);
         let Some(worker) = self.worker.as_ref() else {
             return Err(self.stopped());
@@ -332,6 +344,9 @@ impl Drop for LogWriter {
     /// A log dropped without `finish` (a run stopped by a write error): the thread
     /// writes what it was handed and the MCAP writer closes the file as it did in line.
     fn drop(&mut self) {
+        // The complete samples not handed over yet; not the part of one that a panic
+        // interrupted.
+        self.batch.truncate(self.complete);
         if !self.batch.is_empty() {
             let _ = self.hand_over();
         }
