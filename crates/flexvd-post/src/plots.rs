@@ -373,7 +373,11 @@ fn range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
 }
 
 /// A number as a tick label: `decimals` places, and U+2212 for the minus sign.
+/// More places (up to three) where a tick needs them: plotters may put the ticks at a finer
+/// step than [`tick_decimals`] foresees (every 0.5 where it foresaw 1), and a tick at 2.5
+/// must not read "2".
 pub fn tick_label(v: f64, decimals: usize) -> String {
+    let decimals = places(v, decimals);
     let v = if v.abs() < 0.5 * 10f64.powi(-(decimals as i32)) {
         0.0
     } else {
@@ -397,6 +401,39 @@ pub fn tick_decimals(lo: f64, hi: f64, ticks: usize) -> usize {
         .find(|&s| s >= raw * (1.0 - 1e-9))
         .unwrap_or(10.0 * p);
     (-step.log10().floor()).clamp(0.0, 12.0) as usize
+}
+
+/// Decimal places for a linear axis over `lo..hi` in the mesh's default configuration
+/// (11 labels): those every tick that plotters draws there needs (its key points for 11
+/// labels, computed by plotters itself), the same for all. [`tick_decimals`] alone can be
+/// one short: over Fig. 9's axis plotters puts a tick every 0.5 mm where 10 ticks of the
+/// smallest nice step at least a tenth of the range foresee 1 mm.
+pub fn axis_decimals(lo: f64, hi: f64) -> usize {
+    use plotters::coord::ranged1d::Ranged;
+    let d = tick_decimals(lo, hi, 10);
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return d;
+    }
+    let points = plotters::coord::types::RangedCoordf64::from(lo..hi).key_points(MESH_LABELS);
+    points.iter().map(|v| places(*v, d)).max().unwrap_or(d)
+}
+
+/// Labels per axis of plotters' mesh (its default, which the figures keep).
+const MESH_LABELS: usize = 11;
+
+/// The places `v` needs from `decimals` on (at most three more); see [`tick_label`].
+fn places(v: f64, decimals: usize) -> usize {
+    let (mut decimals, most) = (decimals, decimals + 3);
+    while decimals < most {
+        // Within 5 % of the last place: on the labels' grid (up to rounding noise, or an
+        // offset too small to show, such as -1e-5 at one place, which reads 0.0).
+        let scaled = v * 10f64.powi(decimals as i32);
+        if (scaled - scaled.round()).abs() <= 0.05 {
+            break;
+        }
+        decimals += 1;
+    }
+    decimals
 }
 
 /// A power of ten as a tick label: `10^k` written `1e−k`.
@@ -455,8 +492,8 @@ fn draw_figure<DB: DrawingBackend>(
             .margin(8.0 * px)
             .x_label_area_size(font * 2.6)
             .y_label_area_size(font * 4.6);
-        let xd = tick_decimals(x0, x1, 10);
-        let yd = tick_decimals(y0, y1, 10);
+        let xd = axis_decimals(x0, x1);
+        let yd = axis_decimals(y0, y1);
         macro_rules! body {
             ($chart:ident, $ylab:expr) => {{
                 $chart
@@ -634,4 +671,60 @@ pub fn encode_rgb_png(img: &image::RgbImage) -> Vec<u8> {
     img.write_to(&mut out, image::ImageFormat::Png)
         .expect("in-memory PNG encoding does not fail");
     out.into_inner()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plotters::coord::ranged1d::Ranged;
+    use plotters::coord::types::RangedCoordf64;
+
+    /// The labels plotters' mesh draws (its bold key points, 11 by default) read apart, on
+    /// ranges like the figures' (Fig. 9's A-B deflection in mm, times, forces): the same
+    /// label twice would be a misread axis. Fig. 9 drew "3, 2, 2, 2, 1" for ticks every
+    /// 0.5 mm before the labels took more places where a tick needs them.
+    #[test]
+    fn every_tick_label_is_distinct() {
+        for (lo, hi) in [
+            (-2.56, 3.06),
+            (-2.56, 3.5),
+            (0.0, 4.0),
+            (-1.76, 3.03),
+            (2121.0, 4890.0),
+            (0.0, 20.0),
+            (-0.013, 0.021),
+        ] {
+            let d = axis_decimals(lo, hi);
+            let points = RangedCoordf64::from(lo..hi).key_points(MESH_LABELS);
+            let labels: Vec<String> = points.iter().map(|v| tick_label(*v, d)).collect();
+            let mut unique = labels.clone();
+            unique.dedup();
+            assert_eq!(unique, labels, "range {lo}..{hi}: {labels:?}");
+            let fixed: Vec<String> = points.iter().map(|v| tick_label_fixed(*v, d)).collect();
+            assert_eq!(fixed, labels, "range {lo}..{hi}: one precision for all");
+        }
+        // Fig. 9's axis (ticks every 0.5 mm: one place) and Figs. 8-9's (every 1 mm: none).
+        assert_eq!(axis_decimals(-1.96, 3.3), 1);
+        assert_eq!(axis_decimals(-2.2, 3.5), 0);
+        assert_eq!(tick_label(2.5, 0), "2.5");
+        assert_eq!(tick_label(2.0, 0), "2");
+        assert_eq!(tick_label(-0.5, 0), "\u{2212}0.5");
+        assert_eq!(
+            tick_label(1.0 / 3.0, 0),
+            "0.333",
+            "at most three places more"
+        );
+        assert_eq!(tick_label(-0.00001, 1), "0.0", "noise does not add places");
+        assert_eq!(axis_decimals(0.0, 4.0), 1);
+    }
+
+    /// The label at exactly `decimals` places.
+    fn tick_label_fixed(v: f64, decimals: usize) -> String {
+        let v = if v.abs() < 0.5 * 10f64.powi(-(decimals as i32)) {
+            0.0
+        } else {
+            v
+        };
+        format!("{v:.decimals$}").replace('-', "\u{2212}")
+    }
 }
