@@ -227,32 +227,39 @@ struct Factor {
 }
 
 impl Factor {
-    /// Copies `data`'s (the same model: the same sizes; as slices, allocating nothing).
+    /// Copies `data`'s (the same model: the same sizes).
     fn copy_from(&mut self, data: &Data) {
         self.valid = data.factor_valid;
-        self.schur
-            .as_mut_slice()
-            .copy_from_slice(data.schur.as_slice());
-        for (to, from) in self.y_i.iter_mut().zip(&data.y_i) {
-            to.as_mut_slice().copy_from_slice(from.as_slice());
-        }
-        for (to, from) in self.y_j.iter_mut().zip(&data.y_j) {
-            to.as_mut_slice().copy_from_slice(from.as_slice());
-        }
+        copy_blocks(
+            [&mut self.schur]
+                .into_iter()
+                .chain(&mut self.y_i)
+                .chain(&mut self.y_j),
+            [&data.schur].into_iter().chain(&data.y_i).chain(&data.y_j),
+        );
     }
 
-    /// Gives `data` this factorization (as slices, allocating nothing).
+    /// Gives `data` this factorization.
     fn copy_into(&self, data: &mut Data) {
         data.factor_valid = self.valid;
-        data.schur
-            .as_mut_slice()
-            .copy_from_slice(self.schur.as_slice());
-        for (to, from) in data.y_i.iter_mut().zip(&self.y_i) {
-            to.as_mut_slice().copy_from_slice(from.as_slice());
-        }
-        for (to, from) in data.y_j.iter_mut().zip(&self.y_j) {
-            to.as_mut_slice().copy_from_slice(from.as_slice());
-        }
+        copy_blocks(
+            [&mut data.schur]
+                .into_iter()
+                .chain(&mut data.y_i)
+                .chain(&mut data.y_j),
+            [&self.schur].into_iter().chain(&self.y_i).chain(&self.y_j),
+        );
+    }
+}
+
+/// Copies matrices of equal sizes pairwise, as slices (nalgebra's `copy_from` walks the
+/// entries one by one), allocating nothing.
+fn copy_blocks<'a>(
+    to: impl Iterator<Item = &'a mut DMatrix<f64>>,
+    from: impl Iterator<Item = &'a DMatrix<f64>>,
+) {
+    for (t, f) in to.zip(from) {
+        t.as_mut_slice().copy_from_slice(f.as_slice());
     }
 }
 
