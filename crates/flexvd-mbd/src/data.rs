@@ -5,6 +5,7 @@
 use crate::joint::JointState;
 use crate::marker::MarkerState;
 use crate::model::Model;
+use crate::tree::TreeFactor;
 use nalgebra::{DMatrix, DVector};
 
 #[derive(Debug, Clone)]
@@ -36,8 +37,13 @@ pub struct Data {
     pub(crate) y_j: Vec<DMatrix<f64>>,
     /// Schur complement `Phi_q P Phi_q^T` (n_c x n_c), factored in place: `forward`.
     pub(crate) schur: DMatrix<f64>,
-    /// True once `schur`, `y_i`, `y_j` hold a valid factorization (projection needs it).
+    /// True once `schur`, `y_i`, `y_j` (or, with `tree_factor`, the tree elimination's
+    /// factor) hold a valid factorization (projection needs it).
     pub(crate) factor_valid: bool,
+    /// The valid factorization is the tree elimination's: `tree` with the articulated
+    /// bodies' factors in `mass_factor`, `norm_u`, `norm_sigma` (`forward`).
+    pub(crate) tree_factor: bool,
+    pub(crate) tree: TreeFactor,
     pub(crate) rhs_c: Vec<f64>,
     pub(crate) scratch: Vec<f64>,
     /// `qdot` as the projection found it (n_q): `projection`.
@@ -97,6 +103,8 @@ impl Data {
             y_j,
             schur: DMatrix::zeros(model.n_c, model.n_c),
             factor_valid: false,
+            tree_factor: false,
+            tree: TreeFactor::new(model.tree.as_ref(), &model.joints, model.n_q),
             rhs_c: vec![0.0; model.n_c],
             // A body block's worth of right-hand sides per joint side (forward), or n_c.
             scratch: vec![

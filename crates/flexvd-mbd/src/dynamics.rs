@@ -21,6 +21,7 @@ use crate::force::ForceInput;
 use crate::joint;
 use crate::linalg::{cholesky_in_place, cholesky_solve_in_place};
 use crate::model::{Model, Side};
+use crate::tree::{self, TreePlan};
 use nalgebra::{DMatrix, DVector};
 
 /// Relative pivot below which the Schur complement is declared singular: the squared
@@ -156,6 +157,18 @@ pub fn forward(
         constraints(model, data);
     }
     assemble_forces(model, data)?;
+    if let Some(plan) = model.tree_plan().filter(|_| model.n_c > 0) {
+        if tree_forward(model, plan, data, baumgarte) {
+            data.factor_valid = true;
+            data.tree_factor = true;
+            return check_accelerations(model, data);
+        }
+        // An articulated mass or a joint's S_k is not positive definite: the Schur path
+        // names the body or the dependent joints (or solves, if only an elimination pivot
+        // was below its tolerance). It needs the mass matrices again.
+        assemble_forces(model, data)?;
+    }
+    data.tree_factor = false;
     factor_bodies(model, data, baumgarte)?;
     if model.n_c == 0 {
         data.factor_valid = true;
@@ -168,6 +181,86 @@ pub fn forward(
     back_substitute(model, data);
     data.factor_valid = true;
     check_accelerations(model, data)
+}
+
+/// `forward`'s linear solve by the tree elimination ([`crate::tree`]); `false` if a
+/// factor is not positive definite (nothing valid is left then).
+// Not inlined: a stage of its own in profiles.
+#[inline(never)]
+fn tree_forward(
+    model: &Model,
+    plan: &TreePlan,
+    data: &mut Data,
+    baumgarte: Option<(f64, f64)>,
+) -> bool {
+    let Data {
+        q,
+        qdot,
+        qddot,
+        lambda,
+        joints,
+        generalized_forces,
+        mass_factor,
+        norm_u,
+        norm_sigma,
+        tree,
+        rhs_c,
+        ..
+    } = data;
+    let factors = tree::Factors {
+        mass: mass_factor,
+        norm_u,
+        norm_sigma,
+        tree,
+    };
+    if tree::factor(plan, q.as_slice(), joints, factors).is_err() {
+        return false;
+    }
+    let (qs, qds) = (q.as_slice(), qdot.as_slice());
+    for (b, r) in plan.ranges.iter().enumerate() {
+        let o = r.start + EULER_OFFSET;
+        tree.gamma_n[b] = normalization_gamma(&qs[o..o + 4], &qds[o..o + 4], baumgarte);
+    }
+    for (jk, jt) in model.joints.iter().enumerate() {
+        let js = &joints[jk];
+        for e in 0..jt.n_equations() {
+            rhs_c[jt.row + e] = joint_gamma(js, e, baumgarte);
+        }
+    }
+    qddot.copy_from(generalized_forces);
+    tree::solve(
+        plan,
+        mass_factor,
+        norm_u,
+        norm_sigma,
+        tree,
+        qddot.as_mut_slice(),
+        rhs_c,
+        Some(lambda.as_mut_slice()),
+        false,
+    );
+    true
+}
+
+/// The normalization's right side at acceleration level, `th . thddot = -thdot . thdot`,
+/// with the Baumgarte terms.
+fn normalization_gamma(th: &[f64], thd: &[f64], baumgarte: Option<(f64, f64)>) -> f64 {
+    let mut gamma_n = -(0..4).map(|a| thd[a] * thd[a]).sum::<f64>();
+    if let Some((alpha, beta)) = baumgarte {
+        let phi = 0.5 * ((0..4).map(|a| th[a] * th[a]).sum::<f64>() - 1.0);
+        let phid: f64 = (0..4).map(|a| th[a] * thd[a]).sum();
+        gamma_n -= 2.0 * alpha * phid + beta * beta * phi;
+    }
+    gamma_n
+}
+
+/// A joint equation's `gamma` with the Baumgarte terms.
+fn joint_gamma(js: &joint::JointState, e: usize, baumgarte: Option<(f64, f64)>) -> f64 {
+    let mut g = js.gamma[e];
+    if let Some((alpha, beta)) = baumgarte {
+        g -= 2.0 * alpha * js.phi_dot[e] + beta * beta * js.phi[e];
+    }
+    g
 }
 
 /// Per body: factor `M + k c c^T`, condense the Euler-parameter normalization, and the
@@ -199,34 +292,12 @@ fn factor_bodies(
         let m = &mut mass_factor[b];
         let th = &qs[r.start + EULER_OFFSET..r.start + EULER_OFFSET + 4];
         let thd = &qds[r.start + EULER_OFFSET..r.start + EULER_OFFSET + 4];
-        // k of the size of the rotational block keeps the factor well scaled.
-        let k = (0..4)
-            .map(|i| m[(EULER_OFFSET + i, EULER_OFFSET + i)])
-            .sum::<f64>()
-            / 4.0;
-        for a in 0..4 {
-            for c in 0..4 {
-                m[(EULER_OFFSET + a, EULER_OFFSET + c)] += k * th[a] * th[c];
-            }
-        }
-        cholesky_in_place(m, 1e-14).map_err(|_| Failure::SingularMass {
+        let sigma = factor_condensed(m, th, &mut norm_u[b]).map_err(|_| Failure::SingularMass {
             body: body.name.clone(),
         })?;
-        let u = &mut norm_u[b];
-        u.as_mut_slice().fill(0.0);
-        for a in 0..4 {
-            u[EULER_OFFSET + a] = th[a];
-        }
-        cholesky_solve_in_place(m, u.as_mut_slice());
-        let sigma: f64 = (0..4).map(|a| th[a] * u[EULER_OFFSET + a]).sum();
         norm_sigma[b] = sigma;
-        // Normalization at acceleration level: th . thddot = -thdot . thdot.
-        let mut gamma_n = -(0..4).map(|a| thd[a] * thd[a]).sum::<f64>();
-        if let Some((alpha, beta)) = baumgarte {
-            let phi = 0.5 * ((0..4).map(|a| th[a] * th[a]).sum::<f64>() - 1.0);
-            let phid: f64 = (0..4).map(|a| th[a] * thd[a]).sum();
-            gamma_n -= 2.0 * alpha * phid + beta * beta * phi;
-        }
+        let u = &norm_u[b];
+        let gamma_n = normalization_gamma(th, thd, baumgarte);
         let x = &mut qdd[r.clone()];
         x.copy_from_slice(&gf[r]);
         local_solve(m, u, sigma, th, gamma_n, x);
@@ -234,6 +305,33 @@ fn factor_bodies(
     }
 
     Ok(())
+}
+
+/// Factor a body's mass block `m` (full on entry) for the normalization-condensed solve:
+/// `m + k c c^T` by Cholesky in place (`c = [0; th; 0]`, `k` the mean diagonal of the
+/// rotational block, which keeps the factor well scaled), `u = (m + k c c^T)^-1 c`;
+/// returns `sigma = c . u`, or the failed pivot.
+pub(crate) fn factor_condensed(
+    m: &mut DMatrix<f64>,
+    th: &[f64],
+    u: &mut DVector<f64>,
+) -> Result<f64, usize> {
+    let k = (0..4)
+        .map(|i| m[(EULER_OFFSET + i, EULER_OFFSET + i)])
+        .sum::<f64>()
+        / 4.0;
+    for a in 0..4 {
+        for c in 0..4 {
+            m[(EULER_OFFSET + a, EULER_OFFSET + c)] += k * th[a] * th[c];
+        }
+    }
+    cholesky_in_place(m, 1e-14)?;
+    u.as_mut_slice().fill(0.0);
+    for a in 0..4 {
+        u[EULER_OFFSET + a] = th[a];
+    }
+    cholesky_solve_in_place(m, u.as_mut_slice());
+    Ok((0..4).map(|a| th[a] * u[EULER_OFFSET + a]).sum())
 }
 
 /// `P J^T` per joint side (`P` the body's normalization-condensed inverse mass): the
@@ -365,11 +463,7 @@ fn constraint_rhs(model: &Model, data: &mut Data, baumgarte: Option<(f64, f64)>)
     for (jk, jt) in model.joints.iter().enumerate() {
         let js = &joints[jk];
         for e in 0..jt.n_equations() {
-            let mut g = js.gamma[e];
-            if let Some((alpha, beta)) = baumgarte {
-                g -= 2.0 * alpha * js.phi_dot[e] + beta * beta * js.phi[e];
-            }
-            let mut v = -g;
+            let mut v = -joint_gamma(js, e, baumgarte);
             if let Some(b) = jt.body_i {
                 let off = model.bodies[b].offset;
                 for c in 0..js.jac_i.ncols() {
@@ -494,7 +588,7 @@ fn local_solve_columns(l: &DMatrix<f64>, u: &DVector<f64>, sigma: f64, th: &[f64
 
 /// [`local_solve_columns`] for `M` columns interleaved (`x[i * M + r]`, see
 /// [`crate::linalg::cholesky_solve_interleaved`]): each column the same arithmetic.
-fn local_solve_interleaved<const M: usize>(
+pub(crate) fn local_solve_interleaved<const M: usize>(
     l: &DMatrix<f64>,
     u: &DVector<f64>,
     sigma: f64,
@@ -601,6 +695,65 @@ fn singular_report(model: &Model, s: DMatrix<f64>, row: usize) -> Failure {
         equation: eq,
         others,
     }
+}
+
+/// The augmented system `[M J^T N^T; J 0 0; N 0 0]` (N the Euler-parameter normalization
+/// rows) at `d`'s state assembled densely with its right side `[f; gamma; gamma_n]`,
+/// after a `forward` there (for the Jacobians, `gamma` and the generalized forces; no
+/// Baumgarte terms). For tests; allocates.
+fn dense_augmented(model: &Model, d: &Data) -> (DMatrix<f64>, DVector<f64>) {
+    let (n, nc, nb) = (model.n_q, model.n_c, model.bodies.len());
+    let size = n + nc + nb;
+    let mut a = DMatrix::zeros(size, size);
+    let mut rhs = DVector::zeros(size);
+    for (k, body) in model.bodies.iter().enumerate() {
+        let r = body.range();
+        let mut m = DMatrix::zeros(r.len(), r.len());
+        body.dynamics
+            .mass_matrix(&d.q.as_slice()[r.clone()], &mut m);
+        a.view_mut((r.start, r.start), (r.len(), r.len()))
+            .copy_from(&m);
+        let o = r.start + EULER_OFFSET;
+        for e in 0..4 {
+            a[(n + nc + k, o + e)] = d.q[o + e];
+            a[(o + e, n + nc + k)] = d.q[o + e];
+        }
+        rhs[n + nc + k] = -(0..4).map(|e| d.qdot[o + e].powi(2)).sum::<f64>();
+    }
+    for (k, j) in model.joints.iter().enumerate() {
+        let js = &d.joints[k];
+        for (body, jac) in [(j.body_i, &js.jac_i), (j.body_j, &js.jac_j)] {
+            let Some(b) = body else { continue };
+            let off = model.bodies[b].offset;
+            for e in 0..j.n_equations() {
+                for c in 0..jac.ncols() {
+                    a[(n + j.row + e, off + c)] = jac[(e, c)];
+                    a[(off + c, n + j.row + e)] = jac[(e, c)];
+                }
+            }
+        }
+        for e in 0..j.n_equations() {
+            rhs[n + j.row + e] = js.gamma[e];
+        }
+    }
+    rhs.rows_mut(0, n).copy_from(&d.generalized_forces);
+    (a, rhs)
+}
+
+/// [`dense_augmented`] solved by nalgebra's LU: accelerations, joint multipliers and the
+/// matrix's condition number (2-norm, from its singular values). An elimination
+/// independent of `forward`'s (Schur complement or tree), for tests; allocates. `None` if
+/// the matrix is singular.
+pub fn dense_reference(model: &Model, d: &Data) -> Option<(DVector<f64>, DVector<f64>, f64)> {
+    let (n, nc) = (model.n_q, model.n_c);
+    let (a, rhs) = dense_augmented(model, d);
+    let sv = a.clone().singular_values();
+    let x = a.lu().solve(&rhs)?;
+    Some((
+        x.rows(0, n).into_owned(),
+        x.rows(n, nc).into_owned(),
+        sv.max() / sv.min(),
+    ))
 }
 
 /// Energy terms at the current state (needs `kinematics` at the current state).

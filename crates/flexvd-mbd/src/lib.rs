@@ -28,7 +28,9 @@ pub mod rotation;
 pub mod settings;
 pub mod solver;
 pub mod system;
+pub mod tree;
 
 pub use error::{Failure, SolveError};
 pub use model::{Model, ModelBuilder};
 pub use solver::{Control, InitOptions, Sample, Solver};
+pub use tree::ConstraintSolver;

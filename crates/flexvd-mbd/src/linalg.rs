@@ -74,6 +74,36 @@ pub fn cholesky_solve_interleaved<const M: usize>(l: &DMatrix<f64>, b: &mut [f64
     }
 }
 
+/// `L y = b` in place (forward substitution) with the factor from [`cholesky_in_place`].
+pub fn lower_solve_in_place(l: &DMatrix<f64>, b: &mut [f64]) {
+    let n = l.nrows();
+    let a = l.as_slice();
+    for k in 0..n {
+        let col = &a[k * n..(k + 1) * n];
+        let yk = b[k] / col[k];
+        b[k] = yk;
+        for (bi, lik) in b[k + 1..n].iter_mut().zip(&col[k + 1..]) {
+            *bi -= lik * yk;
+        }
+    }
+}
+
+/// `L^T x = y` in place (back substitution) with the factor from [`cholesky_in_place`]:
+/// after [`lower_solve_in_place`], the solve of `L L^T x = b`.
+pub fn upper_solve_in_place(l: &DMatrix<f64>, b: &mut [f64]) {
+    let n = l.nrows();
+    let a = l.as_slice();
+    for i in (0..n).rev() {
+        let col = &a[i * n..(i + 1) * n];
+        let s: f64 = col[i + 1..]
+            .iter()
+            .zip(&b[i + 1..n])
+            .map(|(l, x)| l * x)
+            .sum();
+        b[i] = (b[i] - s) / col[i];
+    }
+}
+
 #[inline(always)]
 fn solve_interleaved<const M: usize>(a: &[f64], n: usize, b: &mut [f64]) {
     let b = &mut b[..n * M];

@@ -8,6 +8,7 @@ use crate::force::ForceElement;
 use crate::joint::{Joint, JointKind};
 use crate::marker::Marker;
 use crate::settings::Settings;
+use crate::tree::{ConstraintSolver, TreePlan};
 use nalgebra::{DVector, Vector3, Vector4};
 
 /// Which side of a joint a body is on.
@@ -37,6 +38,10 @@ pub struct Model {
     /// Per marker: used by a joint (needs its axes); the others carry forces at points.
     pub joint_marker: Vec<bool>,
     pub settings: Settings,
+    /// The bodies' elimination order when the joints form a tree (`None`: a closed loop).
+    pub tree: Option<TreePlan>,
+    /// Which linear solve [`crate::dynamics::forward`] and the projection use.
+    pub constraint_solver: ConstraintSolver,
 }
 
 impl Model {
@@ -48,6 +53,22 @@ impl Model {
     }
     pub fn force_index(&self, name: &str) -> Option<usize> {
         self.forces.iter().position(|f| f.name() == name)
+    }
+    /// The tree elimination's plan, if the solve uses it: a tree plan exists and the
+    /// solver is not [`ConstraintSolver::Schur`].
+    pub fn tree_plan(&self) -> Option<&TreePlan> {
+        match self.constraint_solver {
+            ConstraintSolver::Auto => self.tree.as_ref(),
+            ConstraintSolver::Schur => None,
+        }
+    }
+    /// The linear solve in use: `"tree"` (the tree elimination) or `"schur"`.
+    pub fn constraint_solve(&self) -> &'static str {
+        if self.tree_plan().is_some() {
+            "tree"
+        } else {
+            "schur"
+        }
     }
     /// Largest body coordinate block.
     pub fn max_body_coords(&self) -> usize {
@@ -201,7 +222,13 @@ impl ModelBuilder {
             joint_marker[j.marker_i] = true;
             joint_marker[j.marker_j] = true;
         }
+        let tree = TreePlan::new(
+            self.bodies.iter().map(|b| b.range()).collect(),
+            &self.joints,
+        );
         Model {
+            tree,
+            constraint_solver: ConstraintSolver::Auto,
             joint_marker,
             name: self.name,
             bodies: self.bodies,

@@ -34,8 +34,40 @@ fn normalize_velocities(model: &Model, q: &[f64], qd: &mut [f64]) {
     }
 }
 
-/// `x -= sum_j P J_j^T nu_j` with `nu = S^-1 v`, `v` in `data.rhs_c`.
+/// `x -= sum_j P J_j^T nu_j` with `nu = S^-1 v`, `v` in `data.rhs_c`: the solution of
+/// the augmented system with `f = 0` and `gamma = v`, by the tree elimination where the
+/// factorization is the tree's.
 fn apply_correction(model: &Model, data: &mut Data, x: &mut [f64]) {
+    if data.tree_factor {
+        let plan = model.tree.as_ref().expect("a tree factor has a plan");
+        let Data {
+            mass_factor,
+            norm_u,
+            norm_sigma,
+            tree,
+            rhs_c,
+            ..
+        } = data;
+        let mut delta = std::mem::take(&mut tree.delta);
+        delta.fill(0.0);
+        tree.gamma_n.fill(0.0);
+        crate::tree::solve(
+            plan,
+            mass_factor,
+            norm_u,
+            norm_sigma,
+            tree,
+            &mut delta,
+            rhs_c,
+            None,
+            true,
+        );
+        for (x, d) in x.iter_mut().zip(&delta) {
+            *x -= d;
+        }
+        tree.delta = delta;
+        return;
+    }
     cholesky_solve_in_place(&data.schur, &mut data.rhs_c);
     for (jk, jt) in model.joints.iter().enumerate() {
         let nu = &data.rhs_c[jt.row..jt.row + jt.n_equations()];

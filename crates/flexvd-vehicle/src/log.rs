@@ -375,6 +375,7 @@ fn metadata(v: &Vehicle, meta: &LogMetadata) -> Vec<(&'static str, BTreeMap<Stri
         ("t_end", j(json!(s.run.t_end))),
         ("equilibrium", j(json!(s.run.equilibrium))),
         ("chassis_damping", j(json!(d.chassis.damping))),
+        ("constraint_solve", j(json!(v.model.constraint_solve()))),
     ]);
     settings.extend(meta.extra_settings.clone());
     let bodies: Vec<Value> = v

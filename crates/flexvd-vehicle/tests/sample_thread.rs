@@ -13,7 +13,7 @@
 //! off the sample grid), and a step failure comes after every sample before it.
 
 mod common;
-use flexvd_mbd::{Control, Sample, Solver};
+use flexvd_mbd::{ConstraintSolver, Control, Sample, Solver};
 use flexvd_vehicle::run::{RunOptions, run};
 use flexvd_vehicle::vehicle::{ChassisModel, Vehicle};
 
@@ -51,7 +51,15 @@ fn vehicle() -> Vehicle {
 
 /// A solver on a model of its own (the vehicle's own model stays as built).
 fn solver(v: &Vehicle, threaded: bool) -> Solver {
-    let mut s = Solver::new(vehicle().take_model());
+    solver_with(v, threaded, ConstraintSolver::Auto)
+}
+
+/// [`solver`] with the given linear solve (the default, the tree elimination, or the
+/// Schur complement, whose factorization the step thread hands over instead).
+fn solver_with(v: &Vehicle, threaded: bool, linear: ConstraintSolver) -> Solver {
+    let mut model = vehicle().take_model();
+    model.constraint_solver = linear;
+    let mut s = Solver::new(model);
     s.model.settings = v.model.settings.clone();
     s.set_sample_thread(threaded);
     s
@@ -59,7 +67,15 @@ fn solver(v: &Vehicle, threaded: bool) -> Solver {
 
 /// The whole run's records, its statistics (as text: every field) and the final data.
 fn full_run(v: &Vehicle, threaded: bool) -> (Vec<Record>, String, Record) {
-    let mut s = solver(v, threaded);
+    full_run_with(v, threaded, ConstraintSolver::Auto)
+}
+
+fn full_run_with(
+    v: &Vehicle,
+    threaded: bool,
+    linear: ConstraintSolver,
+) -> (Vec<Record>, String, Record) {
+    let mut s = solver_with(v, threaded, linear);
     let mut recs = vec![];
     let (summary, err) = run(v, &mut s, &RunOptions::from_vehicle(v), |smp, _| {
         recs.push(record(smp));
@@ -79,9 +95,15 @@ fn full_run(v: &Vehicle, threaded: bool) -> (Vec<Record>, String, Record) {
 
 #[test]
 fn threaded_run_equals_the_serial_run_bit_for_bit() {
+    for linear in [ConstraintSolver::Auto, ConstraintSolver::Schur] {
+        threaded_equals_serial(linear);
+    }
+}
+
+fn threaded_equals_serial(linear: ConstraintSolver) {
     let v = vehicle();
-    let (a, stats_a, last_a) = full_run(&v, true);
-    let (b, stats_b, last_b) = full_run(&v, false);
+    let (a, stats_a, last_a) = full_run_with(&v, true, linear);
+    let (b, stats_b, last_b) = full_run_with(&v, false, linear);
     assert_eq!(a.len(), 801, "the paper run's samples");
     assert_eq!(a.len(), b.len());
     for (k, (x, y)) in a.iter().zip(&b).enumerate() {

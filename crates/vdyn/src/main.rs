@@ -10,7 +10,7 @@ use anyhow::{Context, Result, bail};
 use clap::Parser;
 use flexvd_mbd::description::ModelError;
 use flexvd_mbd::settings::Method;
-use flexvd_mbd::{Control, Solver};
+use flexvd_mbd::{ConstraintSolver, Control, Solver};
 use flexvd_vehicle::flexible::MaterialDamping;
 use flexvd_vehicle::log::{LogMetadata, McapLog, RunStatus, partial_path};
 use flexvd_vehicle::run::{RunOptions, run};
@@ -83,6 +83,13 @@ struct Cli {
     /// already runs one job per core gains nothing from the second thread.
     #[arg(long)]
     serial: bool,
+    /// Solve the equations of motion through the Schur complement of all joint equations
+    /// (the reference path, and the one closed loops always use) instead of the tree
+    /// elimination a vehicle's joints allow (docs/theory.md sec. 5): a cross-check, the
+    /// same results to within the integrator's error, slower. Recorded in the log's
+    /// `settings.constraint_solve`.
+    #[arg(long)]
+    schur: bool,
 }
 
 fn main() {
@@ -250,6 +257,9 @@ fn real_main() -> Result<i32> {
         versions,
         extra_settings: Default::default(),
     };
+    if cli.schur {
+        veh.model.constraint_solver = ConstraintSolver::Schur;
+    }
     let mut log = McapLog::create(&output, &veh, &meta)?;
     // The model is built once: the log's metadata above was its last use through the
     // vehicle; from here it is the solver's (and each sample's).
