@@ -12,7 +12,9 @@
 //! solve the small Schur complement `S = Phi_q P Phi_q^T` (P the body-wise constrained
 //! inverse), assembled only from the joint pairs that share a body and factored by a
 //! dense Cholesky: cost O(sum of body blocks) + O(n_c^3), and a singular `S` names the
-//! redundant joints.
+//! redundant joints. Where the joints form a tree, `forward` solves the same system by the
+//! tree elimination of [`crate::tree`] instead (`tree_forward`; the Schur path stays the
+//! reference, [`crate::tree::ConstraintSolver::Schur`], and the one closed loops use).
 
 use crate::body::EULER_OFFSET;
 use crate::data::Data;

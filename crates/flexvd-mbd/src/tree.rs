@@ -351,7 +351,7 @@ pub(crate) fn solve(
     // Up: free accelerations, children's forces on their parents.
     for &b in &plan.order {
         let r = ranges[b].clone();
-        if !(zero_forces && !plan.has_children[b]) {
+        if !zero_forces || plan.has_children[b] {
             local_solve(
                 &mass[b],
                 &norm_u[b],

@@ -5,22 +5,29 @@
 //! part of issue 14's targets). The ride run (issue 10):
 //! fixtures/dune-buggy-iso-c.toml, 20 s at 10 m/s over an ISO 8608 class C road, 4 modes
 //! (`cargo bench -p flexvd-vehicle -- ride`). Each also on one thread (`_serial`: the steps
-//! and the samples one after the other, `Solver::set_sample_thread(false)`).
+//! and the samples one after the other, `Solver::set_sample_thread(false)`) and with the
+//! Schur complement of all joint equations instead of the tree elimination (`_schur`,
+//! `vdyn --schur`, threaded).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use flexvd_mbd::settings::{DriftControl, Method};
-use flexvd_mbd::{Control, Solver};
+use flexvd_mbd::{ConstraintSolver, Control, Solver};
 use flexvd_vehicle::run::{RunOptions, run};
 use flexvd_vehicle::vehicle::{self, ChassisModel, VehicleDescription};
 
-/// The run's A-B deflection and chassis centre of mass at every sample.
-fn trace(d: &VehicleDescription, modes: &flexvd_files::ModesFile) -> (Vec<f64>, Vec<[f64; 3]>) {
+/// The run's A-B deflection and chassis centre of mass at every sample, with the given
+/// linear solve.
+fn trace(
+    d: &VehicleDescription,
+    modes: &flexvd_files::ModesFile,
+    linear: ConstraintSolver,
+) -> (Vec<f64>, Vec<[f64; 3]>) {
     let v = vehicle::build(d, modes, ChassisModel::Flexible { modes: None }).unwrap();
-    let mut s = Solver::new(
-        vehicle::build(d, modes, ChassisModel::Flexible { modes: None })
-            .unwrap()
-            .model,
-    );
+    let mut model = vehicle::build(d, modes, ChassisModel::Flexible { modes: None })
+        .unwrap()
+        .model;
+    model.constraint_solver = linear;
+    let mut s = Solver::new(model);
     let (mut ab, mut com) = (vec![], vec![]);
     let (_, err) = run(&v, &mut s, &RunOptions::from_vehicle(&v), |_, sig| {
         ab.push(sig.ab_deflection);
@@ -34,15 +41,17 @@ fn trace(d: &VehicleDescription, modes: &flexvd_files::ModesFile) -> (Vec<f64>, 
 /// Issue 14: the speed is only worth having at unchanged accuracy. Prints, once, the largest
 /// differences of the benchmarked run (default tolerance) from the reference integrator
 /// (DOP853, not our code, at rtol 1e-9 without drift control: the paper test's reference)
-/// in the A-B deflection and the chassis centre of mass over the 801 samples.
+/// in the A-B deflection and the chassis centre of mass over the 801 samples. The
+/// reference solves its equations through the Schur complement (the reference path, not
+/// the tree elimination the benchmarked run uses).
 fn accuracy(d: &VehicleDescription, modes: &flexvd_files::ModesFile) {
-    let (ab, com) = trace(d, modes);
+    let (ab, com) = trace(d, modes, ConstraintSolver::Auto);
     let mut r = d.clone();
     r.integrator.method = Method::Dop853;
     r.integrator.rtol = 1e-9;
     r.integrator.atol = 1e-11;
     r.integrator.drift = DriftControl::None;
-    let (ab_r, com_r) = trace(&r, modes);
+    let (ab_r, com_r) = trace(&r, modes, ConstraintSolver::Schur);
     assert_eq!(ab.len(), ab_r.len(), "both runs sample at the same times");
     let dab = ab
         .iter()
@@ -80,12 +89,12 @@ fn paper(c: &mut Criterion) {
         let mut d = vehicle::parse(vehicle::DUNE_BUGGY, "fixture").unwrap();
         d.chassis.modes = nm;
         let v = vehicle::build(&d, &modes, ChassisModel::Flexible { modes: None }).unwrap();
-        let run_with = |threaded: bool| {
-            let mut s = Solver::new(
-                vehicle::build(&d, &modes, ChassisModel::Flexible { modes: None })
-                    .unwrap()
-                    .model,
-            );
+        let run_with = |threaded: bool, linear: ConstraintSolver| {
+            let mut model = vehicle::build(&d, &modes, ChassisModel::Flexible { modes: None })
+                .unwrap()
+                .model;
+            model.constraint_solver = linear;
+            let mut s = Solver::new(model);
             s.set_sample_thread(threaded);
             let (sum, err) = run(&v, &mut s, &RunOptions::from_vehicle(&v), |_, _| {
                 Control::Continue
@@ -93,7 +102,7 @@ fn paper(c: &mut Criterion) {
             assert!(err.is_none());
             sum
         };
-        let once = || run_with(true);
+        let once = || run_with(true, ConstraintSolver::Auto);
         let s = once();
         accuracy(&d, &modes);
         eprintln!(
@@ -106,7 +115,14 @@ fn paper(c: &mut Criterion) {
         );
         g.bench_function(format!("{nm}_modes"), |b| b.iter(once));
         // The same on one thread (`Solver::set_sample_thread(false)`, vdyn --serial).
-        g.bench_function(format!("{nm}_modes_serial"), |b| b.iter(|| run_with(false)));
+        g.bench_function(format!("{nm}_modes_serial"), |b| {
+            b.iter(|| run_with(false, ConstraintSolver::Auto))
+        });
+        // The Schur complement of all joint equations instead of the tree elimination
+        // (`vdyn --schur`, the reference path), threaded.
+        g.bench_function(format!("{nm}_modes_schur"), |b| {
+            b.iter(|| run_with(true, ConstraintSolver::Schur))
+        });
     }
     g.finish();
 }
@@ -124,12 +140,12 @@ fn ride(c: &mut Criterion) {
     let text = include_str!("../../../fixtures/dune-buggy-iso-c.toml");
     let d = vehicle::parse(text, "dune-buggy-iso-c.toml").unwrap();
     let v = vehicle::build(&d, &modes, ChassisModel::Flexible { modes: None }).unwrap();
-    let run_with = |threaded: bool| {
-        let mut s = Solver::new(
-            vehicle::build(&d, &modes, ChassisModel::Flexible { modes: None })
-                .unwrap()
-                .model,
-        );
+    let run_with = |threaded: bool, linear: ConstraintSolver| {
+        let mut model = vehicle::build(&d, &modes, ChassisModel::Flexible { modes: None })
+            .unwrap()
+            .model;
+        model.constraint_solver = linear;
+        let mut s = Solver::new(model);
         s.set_sample_thread(threaded);
         let (sum, err) = run(&v, &mut s, &RunOptions::from_vehicle(&v), |_, _| {
             Control::Continue
@@ -137,7 +153,7 @@ fn ride(c: &mut Criterion) {
         assert!(err.is_none(), "{err:?}");
         sum
     };
-    let once = || run_with(true);
+    let once = || run_with(true, ConstraintSolver::Auto);
     let s = once();
     eprintln!(
         "ride, class C, 10 m/s, 20 s, 4 modes: {} steps, {} rejected, {} f-evals, {} events, wall {:.1} ms, {:.1}x real time",
@@ -151,7 +167,12 @@ fn ride(c: &mut Criterion) {
     let mut g = c.benchmark_group("ride_iso_c_20s");
     g.sample_size(10);
     g.bench_function("4_modes", |b| b.iter(once));
-    g.bench_function("4_modes_serial", |b| b.iter(|| run_with(false)));
+    g.bench_function("4_modes_serial", |b| {
+        b.iter(|| run_with(false, ConstraintSolver::Auto))
+    });
+    g.bench_function("4_modes_schur", |b| {
+        b.iter(|| run_with(true, ConstraintSolver::Schur))
+    });
     g.finish();
 }
 

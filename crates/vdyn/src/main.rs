@@ -78,8 +78,10 @@ struct Cli {
     #[arg(long)]
     linear: bool,
     /// Take the Adams steps and evaluate the output samples on one thread. By default,
-    /// on a machine with more than one core, the steps run on a thread of their own
-    /// beside the samples' evaluation (the same results bit for bit); a sweep that
+    /// on a machine with three cores or more, the steps run on a thread of their own
+    /// beside the samples' evaluation and the log's writer thread (the same results bit
+    /// for bit); with two cores the three threads would share them and the run is
+    /// faster on one (measured: 37 against 41 ms for the paper run), and a sweep that
     /// already runs one job per core gains nothing from the second thread.
     #[arg(long)]
     serial: bool,
@@ -264,9 +266,9 @@ fn real_main() -> Result<i32> {
     // The model is built once: the log's metadata above was its last use through the
     // vehicle; from here it is the solver's (and each sample's).
     let mut solver = Solver::new(veh.take_model());
-    if cli.serial {
-        solver.set_sample_thread(false);
-    }
+    // The step thread pays off only beside the log's writer thread on a core of its own.
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    solver.set_sample_thread(!cli.serial && cores >= 3);
 
     let stop = Arc::new(AtomicBool::new(false));
     {
