@@ -700,10 +700,14 @@ fn singular_report(model: &Model, s: DMatrix<f64>, row: usize) -> Failure {
 }
 
 /// The augmented system `[M J^T N^T; J 0 0; N 0 0]` (N the Euler-parameter normalization
-/// rows) at `d`'s state assembled densely with its right side `[f; gamma; gamma_n]`,
-/// after a `forward` there (for the Jacobians, `gamma` and the generalized forces; no
-/// Baumgarte terms). For tests; allocates.
-fn dense_augmented(model: &Model, d: &Data) -> (DMatrix<f64>, DVector<f64>) {
+/// rows) at `d`'s state assembled densely with its right side `[f; gamma; gamma_n]` (with
+/// the Baumgarte terms if given), after a `forward` there (for the Jacobians, `gamma` and
+/// the generalized forces). For tests; allocates.
+fn dense_augmented(
+    model: &Model,
+    d: &Data,
+    baumgarte: Option<(f64, f64)>,
+) -> (DMatrix<f64>, DVector<f64>) {
     let (n, nc, nb) = (model.n_q, model.n_c, model.bodies.len());
     let size = n + nc + nb;
     let mut a = DMatrix::zeros(size, size);
@@ -720,7 +724,11 @@ fn dense_augmented(model: &Model, d: &Data) -> (DMatrix<f64>, DVector<f64>) {
             a[(n + nc + k, o + e)] = d.q[o + e];
             a[(o + e, n + nc + k)] = d.q[o + e];
         }
-        rhs[n + nc + k] = -(0..4).map(|e| d.qdot[o + e].powi(2)).sum::<f64>();
+        rhs[n + nc + k] = normalization_gamma(
+            &d.q.as_slice()[o..o + 4],
+            &d.qdot.as_slice()[o..o + 4],
+            baumgarte,
+        );
     }
     for (k, j) in model.joints.iter().enumerate() {
         let js = &d.joints[k];
@@ -735,7 +743,7 @@ fn dense_augmented(model: &Model, d: &Data) -> (DMatrix<f64>, DVector<f64>) {
             }
         }
         for e in 0..j.n_equations() {
-            rhs[n + j.row + e] = js.gamma[e];
+            rhs[n + j.row + e] = joint_gamma(js, e, baumgarte);
         }
     }
     rhs.rows_mut(0, n).copy_from(&d.generalized_forces);
@@ -745,10 +753,14 @@ fn dense_augmented(model: &Model, d: &Data) -> (DMatrix<f64>, DVector<f64>) {
 /// [`dense_augmented`] solved by nalgebra's LU: accelerations, joint multipliers and the
 /// matrix's condition number (2-norm, from its singular values). An elimination
 /// independent of `forward`'s (Schur complement or tree), for tests; allocates. `None` if
-/// the matrix is singular.
-pub fn dense_reference(model: &Model, d: &Data) -> Option<(DVector<f64>, DVector<f64>, f64)> {
+/// the matrix is singular. `baumgarte` as in [`forward`].
+pub fn dense_reference(
+    model: &Model,
+    d: &Data,
+    baumgarte: Option<(f64, f64)>,
+) -> Option<(DVector<f64>, DVector<f64>, f64)> {
     let (n, nc) = (model.n_q, model.n_c);
-    let (a, rhs) = dense_augmented(model, d);
+    let (a, rhs) = dense_augmented(model, d, baumgarte);
     let sv = a.clone().singular_values();
     let x = a.lu().solve(&rhs)?;
     Some((

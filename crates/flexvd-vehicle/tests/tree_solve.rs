@@ -104,7 +104,7 @@ fn tree_schur_and_dense_solves_agree_along_the_paper_run() {
         model.constraint_solver = ConstraintSolver::Schur;
         let mut s = d.clone();
         forward(&model, &mut s, None).unwrap();
-        let (a, l, cond) = dense_reference(&model, &s).expect("a regular system");
+        let (a, l, cond) = dense_reference(&model, &s, None).expect("a regular system");
         // The accelerations are compared on the scale the forces give them, |f_i| / M_ii
         // at most (near rest they are the tiny remainder of forces that cancel: relative
         // to themselves every elimination's round-off looks large); the multipliers on
