@@ -104,7 +104,7 @@ impl Data {
             schur: DMatrix::zeros(model.n_c, model.n_c),
             factor_valid: false,
             tree_factor: false,
-            tree: TreeFactor::new(model.tree.as_ref(), &model.joints, model.n_q),
+            tree: TreeFactor::new(model.tree.as_ref(), &model.bodies, &model.joints, model.n_q),
             rhs_c: vec![0.0; model.n_c],
             // A body block's worth of right-hand sides per joint side (forward), or n_c.
             scratch: vec![

@@ -28,12 +28,14 @@
 //! tree plan and use the Schur path; so does every model with
 //! [`ConstraintSolver::Schur`], kept as the reference.
 
+use crate::body::Body;
 use crate::body::EULER_OFFSET;
 use crate::dynamics::{factor_condensed, local_solve};
 use crate::joint::Joint;
 use crate::linalg::{cholesky_in_place, lower_solve_in_place, upper_solve_in_place};
 use crate::model::Side;
-use nalgebra::{DMatrix, DVector};
+use crate::rotation::g_matrix;
+use nalgebra::{DMatrix, DVector, Matrix3, Vector4};
 
 /// Calls `f::<M>(args)` for the joint size `m` (1..=6: every joint kind; a test in
 /// `dynamics` checks that no kind has more than `MAX_JOINT_ROWS` = 6 equations).
@@ -177,6 +179,10 @@ impl TreePlan {
 /// `L_k^-1 J_p` (`m x n_p`, no columns for ground). All allocated with the data.
 #[derive(Debug, Clone)]
 pub struct TreeFactor {
+    /// Per body: `(m, J^-1)` for a childless rigid body, whose condensed system is solved
+    /// in closed form ([`closed_solve`]; its `mass_factor` is then unused), else `None`.
+    /// Constant: set with the buffers.
+    pub(crate) closed: Vec<Option<(f64, Matrix3<f64>)>>,
     pub(crate) th: Vec<[f64; 4]>,
     pub(crate) yt: Vec<DMatrix<f64>>,
     pub(crate) s: Vec<DMatrix<f64>>,
@@ -191,10 +197,11 @@ pub struct TreeFactor {
 }
 
 impl TreeFactor {
-    /// Buffers for `plan` (empty without one).
-    pub fn new(plan: Option<&TreePlan>, joints: &[Joint], n_q: usize) -> Self {
+    /// Buffers for `plan` and the model's `bodies` (empty without a plan).
+    pub fn new(plan: Option<&TreePlan>, bodies: &[Body], joints: &[Joint], n_q: usize) -> Self {
         let Some(plan) = plan else {
             return Self {
+                closed: vec![],
                 th: vec![],
                 yt: vec![],
                 s: vec![],
@@ -215,7 +222,18 @@ impl TreeFactor {
         let nb = |b: Option<usize>| b.map(|b| n_coords[b]).unwrap_or(0);
         let m = |k: usize| joints[k].n_equations();
         let n_c = joints.iter().map(|j| j.n_equations()).sum();
+        let closed = bodies
+            .iter()
+            .enumerate()
+            .map(|(b, body)| {
+                let (m, j) = body.dynamics.rigid_inertia()?;
+                let jinv = j.try_inverse()?;
+                (!plan.has_children[b] && m > 0.0 && jinv.iter().all(|v| v.is_finite()))
+                    .then_some((m, jinv))
+            })
+            .collect();
         Self {
+            closed,
             th: vec![[0.0; 4]; n_coords.len()],
             yt: (0..joints.len())
                 .map(|k| DMatrix::zeros(m(k), n_coords[child[k]]))
@@ -289,8 +307,11 @@ pub(crate) fn factor(
         let th = [q[o], q[o + 1], q[o + 2], q[o + 3]];
         tree.th[b] = th;
         let n = ranges[b].len();
-        norm_sigma[b] =
-            factor_condensed(&mut mass[b], &th, &mut norm_u[b]).map_err(|_| NotPositive)?;
+        let closed = tree.closed[b];
+        if closed.is_none() {
+            norm_sigma[b] =
+                factor_condensed(&mut mass[b], &th, &mut norm_u[b]).map_err(|_| NotPositive)?;
+        }
         let Some((jk, side)) = plan.up[b] else {
             continue;
         };
@@ -304,14 +325,21 @@ pub(crate) fn factor(
         // (P_c J_c^T)^T: the column-major `m x n` block is `J^T` interleaved.
         let yt = &mut tree.yt[jk];
         yt.as_mut_slice().copy_from_slice(jc.as_slice());
-        condensed_solve_interleaved(
-            &mass[b],
-            &norm_u[b],
-            norm_sigma[b],
-            &th,
-            me,
-            yt.as_mut_slice(),
-        );
+        match closed {
+            Some((m, jinv)) => {
+                for r in 0..me {
+                    closed_solve_strided(m, &jinv, &th, 0.0, yt.as_mut_slice(), r, me);
+                }
+            }
+            None => condensed_solve_interleaved(
+                &mass[b],
+                &norm_u[b],
+                norm_sigma[b],
+                &th,
+                me,
+                yt.as_mut_slice(),
+            ),
+        }
         // S = J_c Y, summed over the body's coordinates.
         let s = &mut tree.s[jk];
         debug_assert_eq!(n, jc.ncols());
@@ -352,14 +380,25 @@ pub(crate) fn solve(
     for &b in &plan.order {
         let r = ranges[b].clone();
         if !zero_forces || plan.has_children[b] {
-            local_solve(
-                &mass[b],
-                &norm_u[b],
-                norm_sigma[b],
-                &tree.th[b],
-                tree.gamma_n[b],
-                &mut a[r.clone()],
-            );
+            match tree.closed[b] {
+                Some((m, jinv)) => closed_solve_strided(
+                    m,
+                    &jinv,
+                    &tree.th[b],
+                    tree.gamma_n[b],
+                    &mut a[r.clone()],
+                    0,
+                    1,
+                ),
+                None => local_solve(
+                    &mass[b],
+                    &norm_u[b],
+                    norm_sigma[b],
+                    &tree.th[b],
+                    tree.gamma_n[b],
+                    &mut a[r.clone()],
+                ),
+            }
         }
         let Some((jk, _)) = plan.up[b] else { continue };
         let (jc, s) = (&tree.jc[jk], &tree.s[jk]);
@@ -396,6 +435,36 @@ pub(crate) fn solve(
             me,
             sub_transposed_product(tree.yt[jk].as_slice(), z, &mut a[ranges[b].clone()])
         );
+    }
+}
+
+/// The normalization-condensed system of a rigid body, `M x + c mu = f`, `c . x = g_n`
+/// with `M = diag(m I, 4 G^T J G)`, `c = [0; th; 0]`, in closed form: with `s = |th|^2`,
+/// `G G^T = s I` and `G th = 0`, so `x_R = f_R / m` and
+/// `x_th = G^T J^-1 G f_th / (4 s^2) + th g_n / s` (the same solution as the Cholesky
+/// path's to round-off; `crates/flexvd-mbd/tests/tree_solve.rs` compares both with a
+/// dense LU). In place on the 7 entries `x[offset + i * stride]`.
+fn closed_solve_strided(
+    m: f64,
+    jinv: &Matrix3<f64>,
+    th: &[f64; 4],
+    g_n: f64,
+    x: &mut [f64],
+    offset: usize,
+    stride: usize,
+) {
+    let at = |i: usize| offset + i * stride;
+    for i in 0..3 {
+        x[at(i)] /= m;
+    }
+    let th4 = Vector4::new(th[0], th[1], th[2], th[3]);
+    let s = th4.norm_squared();
+    let g = g_matrix(&th4);
+    let f = Vector4::new(x[at(3)], x[at(4)], x[at(5)], x[at(6)]);
+    let w = jinv * (g * f) / (4.0 * s * s);
+    let xt = g.transpose() * w + th4 * (g_n / s);
+    for i in 0..4 {
+        x[at(3 + i)] = xt[i];
     }
 }
 

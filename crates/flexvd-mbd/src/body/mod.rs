@@ -40,6 +40,13 @@ pub trait BodyDynamics: std::fmt::Debug + Send + Sync {
     fn kinetic_energy(&self, q: &[f64], qdot: &[f64]) -> f64;
     /// Linear momentum and angular momentum about the inertial origin (inertial frame).
     fn momentum(&self, q: &[f64], qdot: &[f64]) -> (Vector3<f64>, Vector3<f64>);
+    /// `Some((m, J))` if the mass matrix is exactly `diag(m I, 4 G^T J G)` (a rigid body
+    /// with its frame at the centre of mass, `J` its inertia tensor in body axes): the
+    /// tree elimination then solves the body's normalization-condensed system in closed
+    /// form ([`crate::tree`]). Default `None`.
+    fn rigid_inertia(&self) -> Option<(f64, nalgebra::Matrix3<f64>)> {
+        None
+    }
     /// Marker kinematics: position, velocity, Jacobian rows w.r.t. `q_b`, convective
     /// terms, for the marker's point and its three axes.
     fn marker_kinematics(&self, marker: &Marker, q: &[f64], qdot: &[f64], out: &mut MarkerState);

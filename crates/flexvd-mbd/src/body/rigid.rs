@@ -38,6 +38,9 @@ impl BodyDynamics for RigidBody {
     fn n_coords(&self) -> usize {
         7
     }
+    fn rigid_inertia(&self) -> Option<(f64, Matrix3<f64>)> {
+        Some((self.mass, self.inertia))
+    }
     fn mass_matrix(&self, q: &[f64], m: &mut DMatrix<f64>) {
         m.as_mut_slice().fill(0.0);
         for i in 0..3 {
