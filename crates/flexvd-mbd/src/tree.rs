@@ -557,3 +557,50 @@ fn condensed_solve_interleaved(
     use crate::dynamics::local_solve_interleaved as lsi;
     by_rows!(m, lsi(l, u, sigma, th, x));
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::body::BodyDynamics;
+    use crate::body::rigid::RigidBody;
+
+    /// The closed form equals the Cholesky path's condensed solve on a rigid body with a
+    /// full inertia tensor, at Euler parameters off the unit sphere (|th|^2 = 1.26; a
+    /// state between projections can be a little) and a non-zero normalization right
+    /// side: both solve one 8 x 8 system of condition ~1e3, so 1e-13 relative bounds the
+    /// round-off (a wrong factor of s, or G for G^T, is off at order 1).
+    #[test]
+    fn the_closed_form_rigid_solve_equals_the_cholesky_path() {
+        let j = Matrix3::new(0.3, 0.02, -0.01, 0.02, 0.5, 0.03, -0.01, 0.03, 0.7);
+        let body = RigidBody {
+            mass: 2.5,
+            inertia: j,
+        };
+        let th = [0.7, -0.4, 0.5, 0.6];
+        let s: f64 = th.iter().map(|v| v * v).sum();
+        assert!((s - 1.26).abs() < 1e-12);
+        let mut q = [0.0; 7];
+        q[3..].copy_from_slice(&th);
+        let mut m = DMatrix::zeros(7, 7);
+        body.mass_matrix(&q, &mut m);
+        let mut u = DVector::zeros(7);
+        let sigma = factor_condensed(&mut m, &th, &mut u).unwrap();
+        for (f, g_n) in [
+            ([1.0, -2.0, 0.5, 0.3, -0.7, 1.1, 0.2], 0.0),
+            ([0.0, 0.0, 0.0, 2.0, 1.0, -1.0, 0.5], -0.35),
+        ] {
+            let mut a = f;
+            local_solve(&m, &u, sigma, &th, g_n, &mut a);
+            let mut b = f;
+            let (mass, jj) = body.rigid_inertia().unwrap();
+            closed_solve_strided(mass, &jj.try_inverse().unwrap(), &th, g_n, &mut b, 0, 1);
+            let scale = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            for (x, y) in a.iter().zip(&b) {
+                assert!((x - y).abs() < 1e-13 * scale, "{a:?} {b:?}");
+            }
+            // The normalization row holds: th . x_th = g_n.
+            let c: f64 = (0..4).map(|i| th[i] * b[3 + i]).sum();
+            assert!((c - g_n).abs() < 1e-14, "{c} {g_n}");
+        }
+    }
+}
