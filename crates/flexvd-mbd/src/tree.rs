@@ -565,8 +565,8 @@ mod tests {
     use crate::body::rigid::RigidBody;
 
     /// The closed form equals the Cholesky path's condensed solve on a rigid body with a
-    /// full inertia tensor, at Euler parameters off the unit sphere (|th|^2 = 1.26; a
-    /// state between projections can be a little) and a non-zero normalization right
+    /// full inertia tensor, at Euler parameters off the unit sphere (|th|^2 = 1.26, far
+    /// more than a state between projections is off by) and a non-zero normalization right
     /// side: both solve one 8 x 8 system of condition ~1e3, so 1e-13 relative bounds the
     /// round-off (a wrong factor of s, or G for G^T, is off at order 1).
     #[test]
