@@ -26,7 +26,8 @@ pub struct Data {
     pub force_values: Vec<f64>,
     /// Generalized applied + quadratic-velocity + internal forces (n_q): `forward`.
     pub generalized_forces: DVector<f64>,
-    /// Per body: Cholesky factor of `M_b + k th th^T` (lower triangle): `forward`.
+    /// Per body: the mass matrix `M_b` (`assemble_forces`), then on the Schur path the
+    /// Cholesky factor of `M_b + k th th^T` (lower triangle): `forward`.
     pub(crate) mass_factor: Vec<DMatrix<f64>>,
     /// Per body: `u = (M + k c c^T)^-1 c` with `c` the normalization gradient, and `c.u`.
     pub(crate) norm_u: Vec<DVector<f64>>,
@@ -40,8 +41,9 @@ pub struct Data {
     /// True once `schur`, `y_i`, `y_j` (or, with `tree_factor`, the tree elimination's
     /// factor) hold a valid factorization (projection needs it).
     pub(crate) factor_valid: bool,
-    /// The valid factorization is the tree elimination's: `tree` with the articulated
-    /// bodies' factors in `mass_factor`, `norm_u`, `norm_sigma` (`forward`).
+    /// The valid factorization is the tree elimination's, `tree` (`forward`; it keeps its
+    /// own copies of the articulated masses' factors, `mass_factor` keeps the bodies'
+    /// mass matrices).
     pub(crate) tree_factor: bool,
     pub(crate) tree: TreeFactor,
     pub(crate) rhs_c: Vec<f64>,

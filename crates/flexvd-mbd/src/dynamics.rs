@@ -167,8 +167,7 @@ pub fn forward(
         }
         // An articulated mass or a joint's S_k is not positive definite: the Schur path
         // names the body or the dependent joints (or solves, if only an elimination pivot
-        // was below its tolerance). It needs the mass matrices again.
-        assemble_forces(model, data)?;
+        // was below its tolerance; the elimination left the mass blocks as they were).
     }
     data.tree_factor = false;
     factor_bodies(model, data, baumgarte)?;
@@ -203,19 +202,11 @@ fn tree_forward(
         joints,
         generalized_forces,
         mass_factor,
-        norm_u,
-        norm_sigma,
         tree,
         rhs_c,
         ..
     } = data;
-    let factors = tree::Factors {
-        mass: mass_factor,
-        norm_u,
-        norm_sigma,
-        tree,
-    };
-    if tree::factor(plan, q.as_slice(), joints, factors).is_err() {
+    if tree::factor(plan, q.as_slice(), joints, mass_factor, tree).is_err() {
         return false;
     }
     let (qs, qds) = (q.as_slice(), qdot.as_slice());
@@ -232,9 +223,6 @@ fn tree_forward(
     qddot.copy_from(generalized_forces);
     tree::solve(
         plan,
-        mass_factor,
-        norm_u,
-        norm_sigma,
         tree,
         qddot.as_mut_slice(),
         rhs_c,

@@ -39,29 +39,17 @@ fn normalize_velocities(model: &Model, q: &[f64], qd: &mut [f64]) {
 /// factorization is the tree's.
 fn apply_correction(model: &Model, data: &mut Data, x: &mut [f64]) {
     if data.tree_factor {
-        let plan = model.tree.as_ref().expect("a tree factor has a plan");
-        let Data {
-            mass_factor,
-            norm_u,
-            norm_sigma,
-            tree,
-            rhs_c,
-            ..
-        } = data;
+        // A tree factor comes with the model's plan (only a model changed between its
+        // `forward` and this projection would lack it: then no correction).
+        let Some(plan) = model.tree.as_ref() else {
+            debug_assert!(false, "a tree factor without a plan");
+            return;
+        };
+        let Data { tree, rhs_c, .. } = data;
         let mut delta = std::mem::take(&mut tree.delta);
         delta.fill(0.0);
         tree.gamma_n.fill(0.0);
-        crate::tree::solve(
-            plan,
-            mass_factor,
-            norm_u,
-            norm_sigma,
-            tree,
-            &mut delta,
-            rhs_c,
-            None,
-            true,
-        );
+        crate::tree::solve(plan, tree, &mut delta, rhs_c, None, true);
         for (x, d) in x.iter_mut().zip(&delta) {
             *x -= d;
         }

@@ -209,9 +209,6 @@ impl Job {
                 schur: d.schur,
                 y_i: d.y_i,
                 y_j: d.y_j,
-                mass: d.mass_factor,
-                norm_u: d.norm_u,
-                norm_sigma: d.norm_sigma,
                 tree: d.tree,
                 valid: false,
                 tree_factor: false,
@@ -224,16 +221,12 @@ impl Job {
 
 /// What the projection reads of a `forward`: the Schur complement's factor and the
 /// bodies' `P J^T` blocks (`Data::schur`, `y_i`, `y_j`), or the tree elimination's
-/// factor (`Data::tree` and the articulated bodies' `mass_factor`, `norm_u`,
-/// `norm_sigma`); `factor_valid`, `tree_factor`. Only the valid kind is copied.
+/// factor (`Data::tree`); `factor_valid`, `tree_factor`. Only the valid kind is copied.
 #[derive(Debug, Clone)]
 struct Factor {
     schur: DMatrix<f64>,
     y_i: Vec<DMatrix<f64>>,
     y_j: Vec<DMatrix<f64>>,
-    mass: Vec<DMatrix<f64>>,
-    norm_u: Vec<DVector<f64>>,
-    norm_sigma: Vec<f64>,
     tree: TreeFactor,
     valid: bool,
     tree_factor: bool,
@@ -245,9 +238,6 @@ impl Factor {
         self.valid = data.factor_valid;
         self.tree_factor = data.tree_factor;
         if data.tree_factor {
-            copy_blocks(self.mass.iter_mut(), data.mass_factor.iter());
-            copy_vectors(&mut self.norm_u, &data.norm_u);
-            self.norm_sigma.copy_from_slice(&data.norm_sigma);
             self.tree.copy_from(&data.tree);
             return;
         }
@@ -265,9 +255,6 @@ impl Factor {
         data.factor_valid = self.valid;
         data.tree_factor = self.tree_factor;
         if self.tree_factor {
-            copy_blocks(data.mass_factor.iter_mut(), self.mass.iter());
-            copy_vectors(&mut data.norm_u, &self.norm_u);
-            data.norm_sigma.copy_from_slice(&self.norm_sigma);
             data.tree.copy_from(&self.tree);
             return;
         }
@@ -278,13 +265,6 @@ impl Factor {
                 .chain(&mut data.y_j),
             [&self.schur].into_iter().chain(&self.y_i).chain(&self.y_j),
         );
-    }
-}
-
-/// [`copy_blocks`] for vectors.
-fn copy_vectors(to: &mut [DVector<f64>], from: &[DVector<f64>]) {
-    for (t, f) in to.iter_mut().zip(from) {
-        t.as_mut_slice().copy_from_slice(f.as_slice());
     }
 }
 

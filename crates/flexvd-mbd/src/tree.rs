@@ -172,17 +172,23 @@ impl TreePlan {
     }
 }
 
-/// The factorization of the tree elimination at one state (in [`crate::data::Data`]
-/// beside the bodies' articulated factors `mass_factor`, `norm_u`, `norm_sigma`), and
-/// the solve's scratch. Per joint `k` (child `c`, parent `p`): `yt` is `(P_c J_c^T)^T`
-/// (`m x n_c`), `s` the Cholesky factor of `S_k`, `jc` the child's Jacobian block, `w`
-/// `L_k^-1 J_p` (`m x n_p`, no columns for ground). All allocated with the data.
+/// The factorization of the tree elimination at one state (in [`crate::data::Data`]),
+/// and the solve's scratch. Per body `b`: `mass` the Cholesky factor of its articulated
+/// mass plus `k c c^T` (lower triangle), `norm_u`, `norm_sigma` its normalization's
+/// condensation (as `factor_condensed` gives them), `th` its Euler parameters. Per joint
+/// `k` (child `c`, parent `p`): `yt` is `(P_c J_c^T)^T` (`m x n_c`), `s` the Cholesky
+/// factor of `S_k`, `jc` the child's Jacobian block, `w` `L_k^-1 J_p` (`m x n_p`, no
+/// columns for ground). Its own copies, so that nothing else that writes the data's mass
+/// blocks (`assemble_forces`) leaves it stale. All allocated with the data.
 #[derive(Debug, Clone)]
 pub struct TreeFactor {
     /// Per body: `(m, J^-1)` for a childless rigid body, whose condensed system is solved
-    /// in closed form ([`closed_solve`]; its `mass_factor` is then unused), else `None`.
-    /// Constant: set with the buffers.
+    /// in closed form ([`closed_solve_strided`]; its `mass` block is then empty), else
+    /// `None`. Constant: set with the buffers.
     pub(crate) closed: Vec<Option<(f64, Matrix3<f64>)>>,
+    pub(crate) mass: Vec<DMatrix<f64>>,
+    pub(crate) norm_u: Vec<DVector<f64>>,
+    pub(crate) norm_sigma: Vec<f64>,
     pub(crate) th: Vec<[f64; 4]>,
     pub(crate) yt: Vec<DMatrix<f64>>,
     pub(crate) s: Vec<DMatrix<f64>>,
@@ -202,6 +208,9 @@ impl TreeFactor {
         let Some(plan) = plan else {
             return Self {
                 closed: vec![],
+                mass: vec![],
+                norm_u: vec![],
+                norm_sigma: vec![],
                 th: vec![],
                 yt: vec![],
                 s: vec![],
@@ -222,7 +231,7 @@ impl TreeFactor {
         let nb = |b: Option<usize>| b.map(|b| n_coords[b]).unwrap_or(0);
         let m = |k: usize| joints[k].n_equations();
         let n_c = joints.iter().map(|j| j.n_equations()).sum();
-        let closed = bodies
+        let closed: Vec<Option<(f64, Matrix3<f64>)>> = bodies
             .iter()
             .enumerate()
             .map(|(b, body)| {
@@ -232,7 +241,15 @@ impl TreeFactor {
                     .then_some((m, jinv))
             })
             .collect();
+        let size = |b: usize| if closed[b].is_some() { 0 } else { n_coords[b] };
         Self {
+            mass: (0..n_coords.len())
+                .map(|b| DMatrix::zeros(size(b), size(b)))
+                .collect(),
+            norm_u: (0..n_coords.len())
+                .map(|b| DVector::zeros(size(b)))
+                .collect(),
+            norm_sigma: vec![1.0; n_coords.len()],
             closed,
             th: vec![[0.0; 4]; n_coords.len()],
             yt: (0..joints.len())
@@ -257,7 +274,12 @@ impl TreeFactor {
     /// nothing.
     pub(crate) fn copy_from(&mut self, other: &TreeFactor) {
         self.th.copy_from_slice(&other.th);
+        self.norm_sigma.copy_from_slice(&other.norm_sigma);
+        for (x, y) in self.norm_u.iter_mut().zip(&other.norm_u) {
+            x.as_mut_slice().copy_from_slice(y.as_slice());
+        }
         for (a, b) in [
+            (&mut self.mass, &other.mass),
             (&mut self.yt, &other.yt),
             (&mut self.s, &other.s),
             (&mut self.jc, &other.jc),
@@ -276,38 +298,41 @@ impl TreeFactor {
 #[derive(Debug)]
 pub(crate) struct NotPositive;
 
-/// The parts of [`crate::data::Data`] the elimination reads and writes.
-pub(crate) struct Factors<'a> {
-    /// Per body: on entry the mass matrix `M_b` (full), on exit the Cholesky factor of
-    /// the articulated mass plus `k n n^T` (lower triangle).
-    pub mass: &'a mut [DMatrix<f64>],
-    pub norm_u: &'a mut [DVector<f64>],
-    pub norm_sigma: &'a mut [f64],
-    pub tree: &'a mut TreeFactor,
-}
-
 /// Factor at the state `q` with the joints' Jacobian blocks `joints` (after
-/// [`crate::dynamics::constraints`]) and the bodies' mass matrices in `f.mass`.
-/// Allocates nothing.
+/// [`crate::dynamics::constraints`]) and the bodies' mass matrices `masses` (full, as
+/// `assemble_forces` leaves them; only read). Allocates nothing.
 pub(crate) fn factor(
     plan: &TreePlan,
     q: &[f64],
     joints: &[crate::joint::JointState],
-    f: Factors<'_>,
+    masses: &[DMatrix<f64>],
+    tree: &mut TreeFactor,
 ) -> Result<(), NotPositive> {
-    let Factors {
+    let TreeFactor {
+        closed,
         mass,
         norm_u,
         norm_sigma,
-        tree,
-    } = f;
+        th: ths,
+        yt: yts,
+        s: ss,
+        jc: jcs,
+        w: ws,
+        ..
+    } = tree;
+    // The articulated masses start as the bodies' own; children add to their parents'.
+    for (a, m) in mass.iter_mut().zip(masses) {
+        if a.nrows() > 0 {
+            a.as_mut_slice().copy_from_slice(m.as_slice());
+        }
+    }
     let ranges = &plan.ranges;
     for &b in &plan.order {
         let o = ranges[b].start + EULER_OFFSET;
         let th = [q[o], q[o + 1], q[o + 2], q[o + 3]];
-        tree.th[b] = th;
+        ths[b] = th;
         let n = ranges[b].len();
-        let closed = tree.closed[b];
+        let closed = closed[b];
         if closed.is_none() {
             norm_sigma[b] =
                 factor_condensed(&mut mass[b], &th, &mut norm_u[b]).map_err(|_| NotPositive)?;
@@ -321,9 +346,9 @@ pub(crate) fn factor(
             Side::J => (&js.jac_j, &js.jac_i),
         };
         let me = jc.nrows();
-        tree.jc[jk].as_mut_slice().copy_from_slice(jc.as_slice());
+        jcs[jk].as_mut_slice().copy_from_slice(jc.as_slice());
         // (P_c J_c^T)^T: the column-major `m x n` block is `J^T` interleaved.
-        let yt = &mut tree.yt[jk];
+        let yt = &mut yts[jk];
         yt.as_mut_slice().copy_from_slice(jc.as_slice());
         match closed {
             Some((m, jinv)) => {
@@ -341,7 +366,7 @@ pub(crate) fn factor(
             ),
         }
         // S = J_c Y, summed over the body's coordinates.
-        let s = &mut tree.s[jk];
+        let s = &mut ss[jk];
         debug_assert_eq!(n, jc.ncols());
         by_rows!(me, gram(jc.as_slice(), yt.as_slice(), s.as_mut_slice()));
         cholesky_in_place(s, crate::dynamics::SINGULAR_PIVOT).map_err(|_| NotPositive)?;
@@ -349,7 +374,7 @@ pub(crate) fn factor(
             continue;
         };
         // W = L^-1 J_p (all columns in one sweep), then A_p += W^T W (lower triangle).
-        let w = &mut tree.w[jk];
+        let w = &mut ws[jk];
         w.as_mut_slice().copy_from_slice(jp.as_slice());
         by_rows!(me, lower_solve_columns(s.as_slice(), w.as_mut_slice()));
         let np = w.ncols();
@@ -363,12 +388,8 @@ pub(crate) fn factor(
 /// accelerations and `lambda` (n_c, if given) the multipliers. `zero_forces`: `f` and
 /// `gamma_n` are zero (the projection's correction), so a childless body's free
 /// acceleration is zero and its solve is skipped. Allocates nothing.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn solve(
     plan: &TreePlan,
-    mass: &[DMatrix<f64>],
-    norm_u: &[DVector<f64>],
-    norm_sigma: &[f64],
     tree: &mut TreeFactor,
     a: &mut [f64],
     gamma: &[f64],
@@ -376,34 +397,42 @@ pub(crate) fn solve(
     zero_forces: bool,
 ) {
     let (ranges, rows) = (&plan.ranges, &plan.rows);
+    let TreeFactor {
+        closed,
+        mass,
+        norm_u,
+        norm_sigma,
+        th,
+        yt,
+        s,
+        jc,
+        w,
+        gamma_n,
+        z: zs,
+        ..
+    } = tree;
     // Up: free accelerations, children's forces on their parents.
     for &b in &plan.order {
         let r = ranges[b].clone();
         if !zero_forces || plan.has_children[b] {
-            match tree.closed[b] {
-                Some((m, jinv)) => closed_solve_strided(
-                    m,
-                    &jinv,
-                    &tree.th[b],
-                    tree.gamma_n[b],
-                    &mut a[r.clone()],
-                    0,
-                    1,
-                ),
+            match closed[b] {
+                Some((m, jinv)) => {
+                    closed_solve_strided(m, &jinv, &th[b], gamma_n[b], &mut a[r.clone()], 0, 1)
+                }
                 None => local_solve(
                     &mass[b],
                     &norm_u[b],
                     norm_sigma[b],
-                    &tree.th[b],
-                    tree.gamma_n[b],
+                    &th[b],
+                    gamma_n[b],
                     &mut a[r.clone()],
                 ),
             }
         }
         let Some((jk, _)) = plan.up[b] else { continue };
-        let (jc, s) = (&tree.jc[jk], &tree.s[jk]);
+        let (jc, s) = (&jc[jk], &s[jk]);
         let me = jc.nrows();
-        let z = &mut tree.z[rows[jk]..rows[jk] + me];
+        let z = &mut zs[rows[jk]..rows[jk] + me];
         for (e, ze) in z.iter_mut().enumerate() {
             *ze = -gamma[rows[jk] + e];
         }
@@ -412,28 +441,25 @@ pub(crate) fn solve(
         if let Some(p) = plan.parent[b] {
             by_rows!(
                 me,
-                sub_transposed_product(tree.w[jk].as_slice(), z, &mut a[ranges[p].clone()])
+                sub_transposed_product(w[jk].as_slice(), z, &mut a[ranges[p].clone()])
             );
         }
     }
     // Down: multipliers, then the children's accelerations.
     for &b in plan.order.iter().rev() {
         let Some((jk, _)) = plan.up[b] else { continue };
-        let me = tree.s[jk].nrows();
-        let z = &mut tree.z[rows[jk]..rows[jk] + me];
+        let me = s[jk].nrows();
+        let z = &mut zs[rows[jk]..rows[jk] + me];
         if let Some(p) = plan.parent[b] {
-            by_rows!(
-                me,
-                add_product(tree.w[jk].as_slice(), &a[ranges[p].clone()], z)
-            );
+            by_rows!(me, add_product(w[jk].as_slice(), &a[ranges[p].clone()], z));
         }
-        upper_solve_in_place(&tree.s[jk], z);
+        upper_solve_in_place(&s[jk], z);
         if let Some(l) = lambda.as_deref_mut() {
             l[rows[jk]..rows[jk] + me].copy_from_slice(z);
         }
         by_rows!(
             me,
-            sub_transposed_product(tree.yt[jk].as_slice(), z, &mut a[ranges[b].clone()])
+            sub_transposed_product(yt[jk].as_slice(), z, &mut a[ranges[b].clone()])
         );
     }
 }

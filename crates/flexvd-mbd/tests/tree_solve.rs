@@ -9,7 +9,7 @@ mod common;
 use common::{identity, marker};
 use flexvd_mbd::body::rigid::RigidBody;
 use flexvd_mbd::data::Data;
-use flexvd_mbd::dynamics::{dense_reference, forward};
+use flexvd_mbd::dynamics::{assemble_forces, dense_reference, forward};
 use flexvd_mbd::force::gravity::Gravity;
 use flexvd_mbd::joint::JointKind;
 use flexvd_mbd::model::Side;
@@ -358,4 +358,264 @@ fn loops_through_ground_or_between_two_bodies_have_no_plan() {
     let mut joints = chain.joints.clone();
     joints.push(chain.joints[1].clone());
     assert!(TreePlan::new(ranges, &joints).is_none());
+}
+
+fn rb(m: f64, a: f64, b: f64, c: f64) -> RigidBody {
+    RigidBody {
+        mass: m,
+        inertia: Matrix3::from_diagonal(&Vector3::new(a, b, c)),
+    }
+}
+
+/// Four components (written by the review of the tree elimination): a body joined to
+/// ground (ground on side I) carrying a spherical child (side I) with a revolute
+/// grandchild (side J) and a spherical great-grandchild (side I), and a fixed child (side
+/// J); a second body joined to ground; a free root with two children; an isolated body.
+/// Initial spins, so that the quadratic velocity terms weigh in.
+fn mixed() -> Model {
+    let mut b = ModelBuilder::new("mixed");
+    let z = Vector3::zeros();
+    let p = Vector3::new;
+    let body = |b: &mut ModelBuilder, name: &str, r: RigidBody, at, v, w| {
+        b.add_rigid_body(name, r, at, identity(), v, w)
+    };
+    let a = body(
+        &mut b,
+        "A",
+        rb(1.0, 0.1, 0.12, 0.02),
+        p(0.0, 0.0, -0.5),
+        z,
+        p(0.0, 0.7, 0.0),
+    );
+    let bb = body(
+        &mut b,
+        "B",
+        rb(0.8, 0.05, 0.06, 0.01),
+        p(0.0, 0.0, -1.5),
+        z,
+        p(0.3, 0.7, 0.2),
+    );
+    let c = body(
+        &mut b,
+        "C",
+        rb(0.5, 0.01, 0.02, 0.03),
+        p(0.6, 0.0, -0.5),
+        z,
+        z,
+    );
+    let d = body(
+        &mut b,
+        "D",
+        rb(0.6, 0.04, 0.05, 0.01),
+        p(0.0, 0.0, -2.5),
+        z,
+        p(1.0, 0.0, 0.0),
+    );
+    let e = body(
+        &mut b,
+        "E",
+        rb(0.4, 0.02, 0.03, 0.01),
+        p(0.0, 0.0, -3.5),
+        z,
+        p(0.0, 0.0, 2.0),
+    );
+    let f = body(
+        &mut b,
+        "F",
+        rb(0.7, 0.03, 0.03, 0.01),
+        p(2.0, 0.0, -0.5),
+        z,
+        p(0.5, 0.0, 0.0),
+    );
+    let v = p(0.1, 0.0, 0.0);
+    let w = p(0.0, 0.0, 0.3);
+    let h = body(&mut b, "H", rb(3.0, 0.3, 0.4, 0.5), p(5.0, 0.0, 0.0), v, w);
+    let k = body(
+        &mut b,
+        "K",
+        rb(0.5, 0.01, 0.02, 0.03),
+        p(6.0, 0.0, 0.0),
+        v,
+        w,
+    );
+    let l = body(
+        &mut b,
+        "L",
+        rb(0.5, 0.01, 0.02, 0.03),
+        p(5.0, 1.0, 0.0),
+        v,
+        w,
+    );
+    body(
+        &mut b,
+        "Z",
+        rb(1.0, 0.1, 0.2, 0.3),
+        p(10.0, 0.0, 0.0),
+        z,
+        p(0.1, 0.2, 0.3),
+    );
+    let (x, y, zz) = (Vector3::x(), Vector3::y(), Vector3::z());
+    let mut mk = |name: &str, on: Option<usize>, at: Vector3<f64>, axis: Vector3<f64>| {
+        b.add_marker(marker(name, on, at, axis))
+    };
+    let ga = mk("ga", None, p(0.0, 0.0, 0.0), y);
+    let at = mk("at", Some(a), p(0.0, 0.0, 0.5), y);
+    let ab = mk("ab", Some(a), p(0.0, 0.0, -0.5), y);
+    let as_ = mk("as", Some(a), p(0.3, 0.0, 0.0), p(0.2, 0.3, 1.0));
+    let cm = mk("cm", Some(c), p(-0.3, 0.0, 0.0), p(0.2, 0.3, 1.0));
+    let bt = mk("bt", Some(bb), p(0.0, 0.0, 0.5), y);
+    let bbm = mk("bb", Some(bb), p(0.0, 0.0, -0.5), x);
+    let dt = mk("dt", Some(d), p(0.0, 0.0, 0.5), x);
+    let db = mk("db", Some(d), p(0.0, 0.0, -0.5), y);
+    let et = mk("et", Some(e), p(0.0, 0.0, 0.5), y);
+    let gf = mk("gf", None, p(2.0, 0.0, 0.0), y);
+    let ft = mk("ft", Some(f), p(0.0, 0.0, 0.5), y);
+    let h1 = mk("h1", Some(h), p(0.5, 0.0, 0.0), zz);
+    let k1 = mk("k1", Some(k), p(-0.5, 0.0, 0.0), zz);
+    let h2 = mk("h2", Some(h), p(0.0, 0.5, 0.0), zz);
+    let l1 = mk("l1", Some(l), p(0.0, -0.5, 0.0), zz);
+    // Listed deepest first.
+    b.add_joint("DE", JointKind::Spherical, et, db);
+    b.add_joint("BD", JointKind::Revolute, bbm, dt);
+    b.add_joint("AC", JointKind::Fixed, as_, cm);
+    b.add_joint("AB", JointKind::Spherical, bt, ab);
+    b.add_joint("gA", JointKind::Revolute, ga, at);
+    b.add_joint("gF", JointKind::Spherical, ft, gf);
+    b.add_joint("HK", JointKind::Revolute, h1, k1);
+    b.add_joint("LH", JointKind::Spherical, l1, h2);
+    b.add_force(Box::new(Gravity {
+        name: "gravity".into(),
+        g: Vector3::new(0.0, 0.0, -9.81),
+    }));
+    b.build()
+}
+
+#[test]
+fn the_tree_solve_agrees_on_four_components_of_every_shape() {
+    let model = mixed();
+    let plan = model.tree.clone().unwrap();
+    let bi = |n: &str| model.body_index(n).unwrap();
+    assert_eq!(plan.parent[bi("A")], None);
+    assert_eq!(plan.up[bi("A")].map(|u| u.1), Some(Side::J));
+    assert_eq!(plan.parent[bi("E")], Some(bi("D")));
+    assert_eq!(plan.up[bi("E")].map(|u| u.1), Some(Side::I));
+    assert_eq!(plan.up[bi("H")], None);
+    assert_eq!(plan.up[bi("Z")], None);
+    assert!(plan.has_children[bi("A")] && !plan.has_children[bi("E")]);
+    // Every joint is some body's joint to its parent.
+    let mut seen = vec![false; model.joints.len()];
+    for u in plan.up.iter().flatten() {
+        seen[u.0] = true;
+    }
+    assert!(seen.iter().all(|&s| s));
+    let (ds, dl) = agree(model, 40, 1.5);
+    eprintln!("mixed: tree vs Schur {ds:.1e}, tree vs LU {dl:.1e}");
+}
+
+/// Projected after `forward` from a point 1e-6 off the constraints; with `clobber`,
+/// `assemble_forces` (a public stage that rewrites the mass blocks) runs in between.
+fn projected(model: &mut Model, d: &Data, solver: ConstraintSolver, clobber: bool) -> Data {
+    model.constraint_solver = solver;
+    let mut x = d.clone();
+    forward(model, &mut x, None).unwrap();
+    flexvd_mbd::projection::project(model, &mut x, 1e-13, 20);
+    forward(model, &mut x, None).unwrap();
+    if clobber {
+        assemble_forces(model, &mut x).unwrap();
+    }
+    for i in 0..x.q.len() {
+        x.q[i] += 1e-6 * ((i * 5) as f64 * 0.77).sin();
+        x.qdot[i] += 1e-6 * ((i * 11) as f64 * 0.31).cos();
+    }
+    flexvd_mbd::projection::project_detailed(model, &mut x, 1e-13, 1);
+    x
+}
+
+/// One correction from the same point lands at the same state by either factor (to
+/// round-off of the 1e-6 correction: 1e-12), also when `assemble_forces` ran after the
+/// factorization (the tree keeps its own factors; before, it read the mass blocks
+/// `assemble_forces` had overwritten and moved the state by 1e40).
+#[test]
+fn the_tree_projection_survives_a_later_assemble_forces() {
+    let (mut model, datas) = states(mixed(), 20, 1.5);
+    for d in &datas {
+        let reference = projected(&mut model, d, ConstraintSolver::Schur, false);
+        for clobber in [false, true] {
+            let t = projected(&mut model, d, ConstraintSolver::Auto, clobber);
+            let dq = (&t.q - &reference.q).amax();
+            let dv = (&t.qdot - &reference.qdot).amax();
+            assert!(dq < 1e-12 && dv < 1e-12, "clobber {clobber}: {dq:e} {dv:e}");
+        }
+    }
+}
+
+/// A massless link between a hinge to ground and a bob: welded to the bob (a fixed
+/// joint), its articulated mass is the bob's and the tree elimination solves it (equal
+/// to the dense LU of the augmented system, which is regular: the mass is positive on
+/// the motions the joints allow); the Schur path needs every body's own mass positive
+/// definite and names the link. On a spherical joint the link's rotation about its
+/// own axis has no inertia at all: both paths fail and name it (the tree's failure
+/// falls back to the Schur path's report).
+#[test]
+fn a_massless_link_is_solved_by_the_tree_where_its_articulated_mass_allows() {
+    let link = |fixed: bool| {
+        let mut b = ModelBuilder::new("massless link");
+        let z = Vector3::zeros();
+        let p = Vector3::new;
+        let link = b.add_rigid_body(
+            "link",
+            rb(0.0, 0.0, 0.0, 0.0),
+            p(0.0, 0.0, -0.5),
+            identity(),
+            z,
+            z,
+        );
+        let bob = b.add_rigid_body(
+            "bob",
+            rb(1.0, 0.01, 0.01, 0.01),
+            p(0.0, 0.0, -1.0),
+            identity(),
+            z,
+            z,
+        );
+        let y = Vector3::y();
+        let g = b.add_marker(marker("g", None, p(0.0, 0.0, 0.0), y));
+        let lt = b.add_marker(marker("lt", Some(link), p(0.0, 0.0, 0.5), y));
+        let lb = b.add_marker(marker("lb", Some(link), p(0.0, 0.0, -0.5), y));
+        let bt = b.add_marker(marker("bt", Some(bob), p(0.0, 0.0, 0.0), y));
+        b.add_joint("hinge", JointKind::Revolute, g, lt);
+        let kind = if fixed {
+            JointKind::Fixed
+        } else {
+            JointKind::Spherical
+        };
+        b.add_joint("weld", kind, lb, bt);
+        b.add_force(Box::new(Gravity {
+            name: "gravity".into(),
+            g: Vector3::new(0.0, 0.0, -9.81),
+        }));
+        b.build()
+    };
+    let singular_link = |r: Result<(), flexvd_mbd::Failure>| matches!(r, Err(flexvd_mbd::Failure::SingularMass { ref body }) if body == "link");
+    let mut m = link(true);
+    let mut d = Data::new(&m);
+    // Off rest, so that the answer is not trivially zero.
+    d.qdot[5] = 0.3;
+    d.qdot[12] = 0.3;
+    forward(&m, &mut d, None).unwrap();
+    let (a, l, cond) = dense_reference(&m, &d, None).expect("a regular system");
+    let dl = rel(d.qddot.as_slice(), a.as_slice()).max(rel(d.lambda.as_slice(), l.as_slice()));
+    assert!(
+        dl < 10.0 * f64::EPSILON * cond * cond,
+        "{dl:e} cond {cond:e}"
+    );
+    m.constraint_solver = ConstraintSolver::Schur;
+    let mut d = Data::new(&m);
+    assert!(singular_link(forward(&m, &mut d, None)));
+    let mut m = link(false);
+    for solver in [ConstraintSolver::Auto, ConstraintSolver::Schur] {
+        m.constraint_solver = solver;
+        let mut d = Data::new(&m);
+        assert!(singular_link(forward(&m, &mut d, None)), "{solver:?}");
+    }
 }
