@@ -169,7 +169,8 @@ fn dop853_locates_stops_and_lift_off_as_the_adams_path() {
     );
     // Every regime change the Adams path locates restarts the DOP853 path too, and most
     // of them are located there as well: on the embedded chassis 14 of 16 with the Schur
-    // solve, 13 of 16 with the tree elimination (issue 14), the others taken by the
+    // solve and with the tree elimination (issue 14), 13 with its first version (the
+    // same mathematics in another order of operations), the others taken by the
     // fallback of reference.rs (a restart at the end of the crossing step, whose accuracy
     // the reference comparison below bounds); on the thin-tube chassis all 18 of 18 were
     // located at this tolerance, 16 of 18 at rtol 1e-11. Which grazing contacts (a wheel
