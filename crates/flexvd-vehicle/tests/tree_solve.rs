@@ -147,7 +147,7 @@ fn tree_schur_and_dense_solves_agree_along_the_paper_run() {
 /// their last bits and with them, now and then, a step size: the two runs differ by the
 /// integrator's local errors. Their difference must stay well below the integrator's own
 /// error (9.3e-10 m in A-B against DOP853 at rtol 1e-9, `docs/vdyn-performance.md`):
-/// 3e-10 m (measured 7.6e-11 m in A-B, 6.4e-11 m in the centre of mass).
+/// 3e-10 m (measured 1.0e-10 m in A-B and in the centre of mass).
 #[test]
 fn the_paper_run_is_the_same_with_either_solve() {
     let (_, ab_t, com_t, steps_t) = paper_run(ConstraintSolver::Auto);
