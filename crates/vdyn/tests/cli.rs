@@ -75,6 +75,68 @@ fn a_run_logs_every_channel_and_reads_back() {
     }
 }
 
+/// `--schur` (the Schur complement of all joint equations instead of the tree
+/// elimination) is recorded in the log's settings, and its run agrees with the default's
+/// to within the integrator's error (the solves differ by round-off, and with it, now
+/// and then, a step size): over the 4 s paper run, the A-B deflection within 3e-10 m (a
+/// third of the run's A-B error against DOP853, 9e-10 m; measured 1.0e-10 m), the joint
+/// multipliers within 1.6e-3 N: they carry the tire forces, whose stiffest (5.4e6 N/m)
+/// turns position differences of that 3e-10 m into 1.6e-3 N (measured 2.9e-4 N of
+/// 1.7e3 N).
+#[test]
+fn the_schur_solve_is_recorded_and_agrees_with_the_tree() {
+    let dir = tempfile::tempdir().unwrap();
+    write_modes(dir.path());
+    for (args, name) in [(vec![], "tree"), (vec!["--schur"], "schur")] {
+        let out_name = format!("{name}.mcap");
+        let mut a = vec!["--quiet", "-o", &out_name];
+        a.extend(args);
+        assert!(vdyn(dir.path(), &a).status.success());
+    }
+    let read = |n: &str| flexvd_vehicle::log::read_log(&dir.path().join(n)).unwrap();
+    let (t, s) = (read("tree.mcap"), read("schur.mcap"));
+    assert_eq!(t.metadata["settings"]["constraint_solve"], "\"tree\"");
+    assert_eq!(s.metadata["settings"]["constraint_solve"], "\"schur\"");
+    let ab = |l: &flexvd_files::log::LogContents| -> Vec<f64> {
+        l.messages["/chassis"]
+            .iter()
+            .map(|m| m["ab_deflection"].as_f64().unwrap())
+            .collect()
+    };
+    let (ab_t, ab_s) = (ab(&t), ab(&s));
+    assert_eq!(ab_t.len(), 801);
+    let d = ab_t
+        .iter()
+        .zip(&ab_s)
+        .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+    eprintln!("A-B, tree vs Schur: {d:e} m");
+    assert!(d < 3e-10, "{d:e}");
+    let lambda = |l: &flexvd_files::log::LogContents| -> Vec<f64> {
+        l.messages["/state"]
+            .iter()
+            .flat_map(|m| {
+                m["lambda"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|v| v.as_f64().unwrap())
+            })
+            .collect()
+    };
+    let (l_t, l_s) = (lambda(&t), lambda(&s));
+    let range = l_s.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    assert!(
+        range > 1e3,
+        "the joints carry the vehicle's weight: {range}"
+    );
+    let dl = l_t
+        .iter()
+        .zip(&l_s)
+        .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+    eprintln!("multipliers, tree vs Schur: {dl:e} of {range:e}");
+    assert!(dl < 5.4e6 * 3e-10, "{dl:e} N of {range:e} N");
+}
+
 #[test]
 fn a_killed_run_leaves_a_readable_log() {
     let dir = tempfile::tempdir().unwrap();
