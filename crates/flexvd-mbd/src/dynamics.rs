@@ -159,15 +159,16 @@ pub fn forward(
         constraints(model, data);
     }
     assemble_forces(model, data)?;
-    if let Some(plan) = model.tree_plan().filter(|_| model.n_c > 0) {
-        if tree_forward(model, plan, data, baumgarte) {
-            data.factor_valid = true;
-            data.tree_factor = true;
-            return check_accelerations(model, data);
-        }
-        // An articulated mass or a joint's S_k is not positive definite: the Schur path
-        // names the body or the dependent joints (or solves, if only an elimination pivot
-        // was below its tolerance; the elimination left the mass blocks as they were).
+    // Where the tree elimination fails (an articulated mass or a joint's S_k not positive
+    // definite), the Schur path below names the body or the dependent joints (or solves,
+    // if only an elimination pivot was below its tolerance; the elimination left the mass
+    // blocks as they were).
+    if let Some(plan) = model.tree_plan().filter(|_| model.n_c > 0)
+        && tree_forward(model, plan, data, baumgarte)
+    {
+        data.factor_valid = true;
+        data.tree_factor = true;
+        return check_accelerations(model, data);
     }
     data.tree_factor = false;
     factor_bodies(model, data, baumgarte)?;
