@@ -689,14 +689,17 @@ fn singular_report(model: &Model, s: DMatrix<f64>, row: usize) -> Failure {
 }
 
 /// The augmented system `[M J^T N^T; J 0 0; N 0 0]` (N the Euler-parameter normalization
-/// rows) at `d`'s state assembled densely with its right side `[f; gamma; gamma_n]` (with
-/// the Baumgarte terms if given), after a `forward` there (for the Jacobians, `gamma` and
-/// the generalized forces). For tests; allocates.
-fn dense_augmented(
+/// rows) at `d`'s state, assembled densely with its right side `[f; gamma; gamma_n]` (with
+/// the Baumgarte terms if given, as in [`forward`]) after a `forward` there (for the
+/// Jacobians, `gamma` and the generalized forces), and solved by nalgebra's LU:
+/// accelerations, joint multipliers and the matrix's condition number (2-norm, from its
+/// singular values). An elimination independent of `forward`'s (Schur complement or
+/// tree), for tests; allocates. `None` if the matrix is singular.
+pub fn dense_reference(
     model: &Model,
     d: &Data,
     baumgarte: Option<(f64, f64)>,
-) -> (DMatrix<f64>, DVector<f64>) {
+) -> Option<(DVector<f64>, DVector<f64>, f64)> {
     let (n, nc, nb) = (model.n_q, model.n_c, model.bodies.len());
     let size = n + nc + nb;
     let mut a = DMatrix::zeros(size, size);
@@ -736,20 +739,6 @@ fn dense_augmented(
         }
     }
     rhs.rows_mut(0, n).copy_from(&d.generalized_forces);
-    (a, rhs)
-}
-
-/// [`dense_augmented`] solved by nalgebra's LU: accelerations, joint multipliers and the
-/// matrix's condition number (2-norm, from its singular values). An elimination
-/// independent of `forward`'s (Schur complement or tree), for tests; allocates. `None` if
-/// the matrix is singular. `baumgarte` as in [`forward`].
-pub fn dense_reference(
-    model: &Model,
-    d: &Data,
-    baumgarte: Option<(f64, f64)>,
-) -> Option<(DVector<f64>, DVector<f64>, f64)> {
-    let (n, nc) = (model.n_q, model.n_c);
-    let (a, rhs) = dense_augmented(model, d, baumgarte);
     let sv = a.clone().singular_values();
     let x = a.lu().solve(&rhs)?;
     Some((

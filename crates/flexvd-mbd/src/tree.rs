@@ -129,7 +129,6 @@ impl TreePlan {
                 continue;
             }
             seen[root] = true;
-            let start = bfs.len();
             if root != ground {
                 bfs.push(root);
             }
@@ -154,7 +153,6 @@ impl TreePlan {
                     queue.push(y);
                 }
             }
-            debug_assert!(bfs.len() >= start);
         }
         bfs.reverse();
         let mut has_children = vec![false; nb];

@@ -73,6 +73,28 @@ fn accuracy(d: &VehicleDescription, modes: &flexvd_files::ModesFile) {
     );
 }
 
+/// One benchmarked run of `v` (described by `d`) on a model of its own, with or without
+/// the step thread and with the given linear solve; no log.
+fn run_once(
+    d: &VehicleDescription,
+    modes: &flexvd_files::ModesFile,
+    v: &vehicle::Vehicle,
+    threaded: bool,
+    linear: ConstraintSolver,
+) -> flexvd_vehicle::run::RunSummary {
+    let mut model = vehicle::build(d, modes, ChassisModel::Flexible { modes: None })
+        .unwrap()
+        .model;
+    model.constraint_solver = linear;
+    let mut s = Solver::new(model);
+    s.set_sample_thread(threaded);
+    let (sum, err) = run(v, &mut s, &RunOptions::from_vehicle(v), |_, _| {
+        Control::Continue
+    });
+    assert!(err.is_none(), "{err:?}");
+    sum
+}
+
 fn paper(c: &mut Criterion) {
     let modes = flexvd_fem::prepare(
         &flexvd_fem::Chassis::dune_buggy(),
@@ -89,19 +111,7 @@ fn paper(c: &mut Criterion) {
         let mut d = vehicle::parse(vehicle::DUNE_BUGGY, "fixture").unwrap();
         d.chassis.modes = nm;
         let v = vehicle::build(&d, &modes, ChassisModel::Flexible { modes: None }).unwrap();
-        let run_with = |threaded: bool, linear: ConstraintSolver| {
-            let mut model = vehicle::build(&d, &modes, ChassisModel::Flexible { modes: None })
-                .unwrap()
-                .model;
-            model.constraint_solver = linear;
-            let mut s = Solver::new(model);
-            s.set_sample_thread(threaded);
-            let (sum, err) = run(&v, &mut s, &RunOptions::from_vehicle(&v), |_, _| {
-                Control::Continue
-            });
-            assert!(err.is_none());
-            sum
-        };
+        let run_with = |threaded, linear| run_once(&d, &modes, &v, threaded, linear);
         let once = || run_with(true, ConstraintSolver::Auto);
         let s = once();
         accuracy(&d, &modes);
@@ -140,19 +150,7 @@ fn ride(c: &mut Criterion) {
     let text = include_str!("../../../fixtures/dune-buggy-iso-c.toml");
     let d = vehicle::parse(text, "dune-buggy-iso-c.toml").unwrap();
     let v = vehicle::build(&d, &modes, ChassisModel::Flexible { modes: None }).unwrap();
-    let run_with = |threaded: bool, linear: ConstraintSolver| {
-        let mut model = vehicle::build(&d, &modes, ChassisModel::Flexible { modes: None })
-            .unwrap()
-            .model;
-        model.constraint_solver = linear;
-        let mut s = Solver::new(model);
-        s.set_sample_thread(threaded);
-        let (sum, err) = run(&v, &mut s, &RunOptions::from_vehicle(&v), |_, _| {
-            Control::Continue
-        });
-        assert!(err.is_none(), "{err:?}");
-        sum
-    };
+    let run_with = |threaded, linear| run_once(&d, &modes, &v, threaded, linear);
     let once = || run_with(true, ConstraintSolver::Auto);
     let s = once();
     eprintln!(

@@ -167,19 +167,17 @@ fn dop853_locates_stops_and_lift_off_as_the_adams_path() {
         located.stats.steps,
         plain.stats.steps
     );
-    // Every regime change the Adams path locates restarts the DOP853 path too, and most
-    // of them are located there as well: on the embedded chassis 14 of 16 with the Schur
-    // solve and with the tree elimination (issue 14), 13 with its first version (the
-    // same mathematics in another order of operations), the others taken by the
-    // fallback of reference.rs (a restart at the end of the crossing step, whose accuracy
-    // the reference comparison below bounds); on the thin-tube chassis all 18 of 18 were
-    // located at this tolerance, 16 of 18 at rtol 1e-11. Which grazing contacts (a wheel
-    // barely leaving the road) the fallback takes is decided by round-off: the count moved
-    // with the order of the linear solve's operations alone, so it is bounded loosely
-    // (at most 3 of 16); the accuracy below is the measure.
+    // Every regime change the Adams path locates restarts the DOP853 path too, and almost
+    // all of them are located there as well: on the embedded chassis 14 of 16 (with the
+    // Schur solve and with the tree elimination of issue 14; an intermediate version of
+    // the latter, the same mathematics in another order of operations, gave 13: which
+    // grazing contacts the fallback takes is decided by round-off), the other two taken
+    // by the fallback of reference.rs (a restart at the end of the crossing step, whose
+    // accuracy the reference comparison below bounds); on the thin-tube chassis all 18 of
+    // 18 were located at this tolerance, 16 of 18 at rtol 1e-11.
     assert_eq!(located.stats.restarts, adams.stats.events);
     assert!(
-        located.stats.events + 3 >= adams.stats.events
+        located.stats.events + 2 >= adams.stats.events
             && located.stats.events <= located.stats.restarts,
         "located {} of {}",
         located.stats.events,
