@@ -5,7 +5,7 @@
 
 use crate::signals::Signals;
 use crate::vehicle::Vehicle;
-use flexvd_files::log::{Channel, LogError, LogWriter};
+use flexvd_files::log::{Channel, DeferredSample, LogError, LogWriter, Messages};
 use flexvd_files::road_profile::{self, RoadProfile, TrackProfile};
 use flexvd_mbd::Sample;
 use serde::Serialize;
@@ -13,6 +13,7 @@ use serde::ser::Serializer;
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 pub use flexvd_files::log::{FLUSH_EVERY, LogContents, RunStatus, partial_path, read_log};
 
@@ -29,10 +30,12 @@ pub struct LogMetadata {
 }
 
 /// A vehicle run's log (written as `NAME.partial` until it completes; see
-/// `flexvd_files::log::writer`).
+/// `flexvd_files::log::writer`). Each output sample's numbers are copied into a
+/// [`SampleRecord`] and encoded on the log's writer thread, off the run's thread.
 pub struct McapLog {
     writer: LogWriter,
-    encoder: SampleEncoder,
+    /// The messages' names, from the first sample's model (fixed for a run).
+    names: Option<Arc<SampleNames>>,
 }
 
 impl McapLog {
@@ -50,7 +53,7 @@ impl McapLog {
         )?;
         Ok(Self {
             writer,
-            encoder: SampleEncoder::default(),
+            names: None,
         })
     }
 
@@ -59,17 +62,19 @@ impl McapLog {
         self.writer.partial()
     }
 
-    /// Logs one output sample on every data channel.
+    /// Logs one output sample on every data channel: hands a copy of its numbers to the
+    /// writer thread, which encodes and writes them. An error of the writer thread (a
+    /// full disk; an encoding error) comes back at a later sample.
     pub fn write_sample(&mut self, v: &Vehicle, s: &Sample, sig: &Signals) -> Result<(), LogError> {
-        self.encoder
-            .encode(v, s, sig)
-            .map_err(|e| LogError::Encode {
-                path: self.writer.partial().to_owned(),
-                message: e.to_string(),
-            })?;
-        for (channel, bytes) in self.encoder.messages() {
-            self.writer.put_encoded(channel, s.t, bytes)?;
-        }
+        let names = self
+            .names
+            .get_or_insert_with(|| Arc::new(SampleNames::new(v, s.model)));
+        let mut record = self
+            .writer
+            .spare_sample::<SampleRecord>()
+            .unwrap_or_default();
+        record.fill(names, v, s, sig);
+        self.writer.put_sample(record);
         self.writer.end_sample()
     }
 
@@ -91,42 +96,99 @@ pub const SAMPLE_CHANNELS: [Channel; 7] = [
     Channel::ChassisLoads,
 ];
 
-/// One sample's messages (docs/mcap-channels.md) encoded as JSON straight from the sample
-/// and its signals by typed serialization (no `serde_json::Value` trees), into buffers
-/// reused from sample to sample. The bytes are the ones the former `json!` trees gave:
-/// serde_json's `Value` objects are sorted maps (the workspace does not switch on its
-/// `preserve_order` feature), so every message struct below declares its fields in
-/// bytewise-sorted key order ("R" before "ab_deflection"); the numbers go through the
-/// same serializer (shortest round-trip `f64`, `null` for a non-finite value, integers
-/// as integers). `tests/log_encoding.rs` compares the bytes with the old trees'.
+/// The names in a sample's messages, the same for every sample of a run.
 #[derive(Debug, Default)]
-pub struct SampleEncoder {
-    bufs: [Vec<u8>; SAMPLE_CHANNELS.len()],
+pub struct SampleNames {
+    /// Per wheel: its spring's and its tire's force element names.
+    springs: Vec<String>,
+    tires: Vec<String>,
+    /// Per chassis point: name and node.
+    points: Vec<(String, usize)>,
 }
 
-impl SampleEncoder {
-    /// Encodes every data channel's message of the sample (replacing the previous ones).
-    pub fn encode(&mut self, v: &Vehicle, s: &Sample, sig: &Signals) -> serde_json::Result<()> {
+impl SampleNames {
+    /// The names of `v`'s wheels and chassis points, as the samples' `model` calls them.
+    pub fn new(v: &Vehicle, model: &flexvd_mbd::Model) -> Self {
+        Self {
+            springs: v
+                .wheels
+                .iter()
+                .map(|w| model.forces[w.spring].name().to_owned())
+                .collect(),
+            tires: v
+                .wheels
+                .iter()
+                .map(|w| model.forces[w.tire].name().to_owned())
+                .collect(),
+            points: v
+                .chassis_points
+                .iter()
+                .map(|p| (p.name.clone(), p.node))
+                .collect(),
+        }
+    }
+}
+
+/// One output sample's numbers, copied out of the solver's data so that its messages can
+/// be encoded elsewhere (on the log's writer thread), and encoded as JSON by typed
+/// serialization (no `serde_json::Value` trees). The bytes are the ones the former
+/// `json!` trees gave: serde_json's `Value` objects are sorted maps (the workspace does
+/// not switch on its `preserve_order` feature), so every message struct below declares
+/// its fields in bytewise-sorted key order ("R" before "ab_deflection"); the numbers go
+/// through the same serializer (shortest round-trip `f64`, `null` for a non-finite
+/// value, integers as integers). `tests/log_encoding.rs` compares the bytes with the old
+/// trees'. Reused from sample to sample: [`Self::fill`] keeps the buffers' capacity.
+#[derive(Debug, Default)]
+pub struct SampleRecord {
+    names: Arc<SampleNames>,
+    t: f64,
+    q: Vec<f64>,
+    qdot: Vec<f64>,
+    lambda: Vec<f64>,
+    /// The chassis' coordinates in `q`.
+    chassis: std::ops::Range<usize>,
+    sig: Signals,
+}
+
+impl SampleRecord {
+    /// Copies what the messages of sample `s` with signals `sig` need.
+    pub fn fill(&mut self, names: &Arc<SampleNames>, v: &Vehicle, s: &Sample, sig: &Signals) {
+        if !Arc::ptr_eq(&self.names, names) {
+            self.names = Arc::clone(names);
+        }
         let d = s.data;
-        let t = s.t;
+        self.t = s.t;
+        copy(&mut self.q, d.q.as_slice());
+        copy(&mut self.qdot, d.qdot.as_slice());
+        copy(&mut self.lambda, d.lambda.as_slice());
         // The sample's model (the solver's): the vehicle may have handed its own over.
-        let model = s.model;
-        let cb = &model.bodies[v.chassis];
-        let q = &d.q.as_slice()[cb.range()];
-        let qd = &d.qdot.as_slice()[cb.range()];
+        self.chassis = s.model.bodies[v.chassis].range();
+        self.sig.clone_from(sig);
+    }
+
+    /// Appends the sample's messages, one per data channel in [`SAMPLE_CHANNELS`] order.
+    pub fn encode_into(&self, out: &mut Messages) -> serde_json::Result<()> {
+        let t = self.t;
+        let sig = &self.sig;
+        let names = &*self.names;
+        let q = &self.q[self.chassis.clone()];
+        let qd = &self.qdot[self.chassis.clone()];
         let e = &sig.energy;
-        let [state, chassis, forces, energy, diagnostics, points, loads] = &mut self.bufs;
         put(
-            state,
+            out,
+            Channel::State,
+            t,
             &StateMsg {
-                lambda: d.lambda.as_slice(),
-                q: d.q.as_slice(),
-                qdot: d.qdot.as_slice(),
+                lambda: &self.lambda,
+                q: &self.q,
+                qdot: &self.qdot,
                 t,
             },
         )?;
         put(
-            chassis,
+            out,
+            Channel::Chassis,
+            t,
             &ChassisMsg {
                 r: &q[..3],
                 ab_deflection: sig.ab_deflection,
@@ -138,22 +200,28 @@ impl SampleEncoder {
             },
         )?;
         put(
-            forces,
+            out,
+            Channel::Forces,
+            t,
             &ForcesMsg {
                 springs: Seq(|| {
-                    v.wheels.iter().zip(&sig.springs).map(|(w, s)| SpringMsg {
-                        length: s.length,
-                        name: model.forces[w.spring].name(),
-                        rate: s.rate,
-                        tension: s.tension,
-                    })
+                    names
+                        .springs
+                        .iter()
+                        .zip(&sig.springs)
+                        .map(|(name, s)| SpringMsg {
+                            length: s.length,
+                            name,
+                            rate: s.rate,
+                            tension: s.tension,
+                        })
                 }),
                 t,
                 tires: Seq(|| {
-                    v.wheels.iter().zip(&sig.tires).map(|(w, s)| TireMsg {
+                    names.tires.iter().zip(&sig.tires).map(|(name, s)| TireMsg {
                         centre: &s.centre,
                         force: s.force,
-                        name: model.forces[w.tire].name(),
+                        name,
                         penetration: s.penetration,
                         road_height: s.road_height,
                     })
@@ -161,7 +229,9 @@ impl SampleEncoder {
             },
         )?;
         put(
-            energy,
+            out,
+            Channel::Energy,
+            t,
             &EnergyMsg {
                 dissipation_rate: e.dissipation_rate,
                 gravity: e.gravity,
@@ -174,7 +244,9 @@ impl SampleEncoder {
             },
         )?;
         put(
-            diagnostics,
+            out,
+            Channel::Diagnostics,
+            t,
             &DiagnosticsMsg {
                 normalization_residual: sig.normalization_residual,
                 order: sig.order,
@@ -185,17 +257,20 @@ impl SampleEncoder {
             },
         )?;
         put(
-            points,
+            out,
+            Channel::ChassisPoints,
+            t,
             &PointsMsg {
                 points: Seq(|| {
-                    v.chassis_points
+                    names
+                        .points
                         .iter()
                         .zip(&sig.chassis_points)
-                        .map(|(p, m)| PointMsg {
+                        .map(|((name, node), m)| PointMsg {
                             acceleration: &m.acceleration,
                             acceleration_body: &m.acceleration_body,
-                            name: &p.name,
-                            node: p.node,
+                            name,
+                            node: *node,
                             position: &m.position,
                             velocity: &m.velocity,
                             velocity_body: &m.velocity_body,
@@ -205,7 +280,9 @@ impl SampleEncoder {
             },
         )?;
         put(
-            loads,
+            out,
+            Channel::ChassisLoads,
+            t,
             &LoadsMsg {
                 loads: Seq(|| {
                     sig.chassis_loads.iter().map(|l| LoadMsg {
@@ -219,18 +296,51 @@ impl SampleEncoder {
             },
         )
     }
+}
 
-    /// The messages of the latest [`Self::encode`], channel by channel (JSON bytes).
-    pub fn messages(&self) -> impl Iterator<Item = (Channel, &[u8])> {
-        SAMPLE_CHANNELS
-            .into_iter()
-            .zip(self.bufs.iter().map(|b| b.as_slice()))
+impl DeferredSample for SampleRecord {
+    fn encode(&self, out: &mut Messages) -> Result<(), String> {
+        self.encode_into(out).map_err(|e| e.to_string())
     }
 }
 
-fn put(buf: &mut Vec<u8>, msg: &impl Serialize) -> serde_json::Result<()> {
-    buf.clear();
-    serde_json::to_writer(&mut *buf, msg)
+/// `dst` becomes a copy of `src`, in `dst`'s buffer.
+fn copy(dst: &mut Vec<f64>, src: &[f64]) {
+    dst.clear();
+    dst.extend_from_slice(src);
+}
+
+/// The messages of one sample encoded on the calling thread (the log encodes on its
+/// writer thread; the bytes are the same): for tests and other sinks.
+#[derive(Debug, Default)]
+pub struct SampleEncoder {
+    record: SampleRecord,
+    messages: Messages,
+}
+
+impl SampleEncoder {
+    /// Encodes every data channel's message of the sample (replacing the previous ones).
+    pub fn encode(&mut self, v: &Vehicle, s: &Sample, sig: &Signals) -> serde_json::Result<()> {
+        let names = Arc::new(SampleNames::new(v, s.model));
+        self.record.fill(&names, v, s, sig);
+        self.messages.clear();
+        self.record.encode_into(&mut self.messages)
+    }
+
+    /// The messages of the latest [`Self::encode`], channel by channel (JSON bytes).
+    pub fn messages(&self) -> impl Iterator<Item = (Channel, &[u8])> {
+        self.messages.iter().map(|(c, _, b)| (c, b))
+    }
+}
+
+/// Appends `msg` as the JSON message of `channel` at time `t`.
+fn put(
+    out: &mut Messages,
+    channel: Channel,
+    t: f64,
+    msg: &impl Serialize,
+) -> serde_json::Result<()> {
+    out.push_with(channel, t, |b| serde_json::to_writer(b, msg))
 }
 
 /// A JSON array of the items a closure's iterator yields (serialized without collecting).

@@ -15,4 +15,4 @@ pub use channels::{
 };
 pub use error::LogError;
 pub use reader::{LogContents, ReadLimits, read_log, read_log_bytes};
-pub use writer::{FLUSH_EVERY, LogWriter, partial_path};
+pub use writer::{DeferredSample, FLUSH_EVERY, LogWriter, Messages, partial_path};

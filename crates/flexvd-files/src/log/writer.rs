@@ -16,17 +16,26 @@
 //! records, their order and so the file's bytes are the same as when written in line. A
 //! write error stops the thread; the run learns of it at the next samples it hands over,
 //! with the error's cause, and the log keeps what was flushed.
+//!
+//! A run's output samples can also be handed over unencoded ([`LogWriter::put_sample`]:
+//! a [`DeferredSample`] holds the sample's numbers and encodes its messages on the writer
+//! thread). The encoding then leaves the run's thread as well (the paper run's JSON
+//! encoding was ~13 % of it); the used samples come back for reuse
+//! ([`LogWriter::spare_sample`]). Sequence numbers are counted on the writer thread, in
+//! the order the messages are written, so the file's bytes do not depend on where the
+//! messages were encoded.
 
 use super::channels::{CHANNELS, Channel, RunStatus};
 use super::error::LogError;
 use mcap::records::{MessageHeader, Metadata};
 use serde::Serialize;
 use serde_json::json;
+use std::any::Any;
 use std::collections::BTreeMap;
 use std::fs::{File, OpenOptions};
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
-use std::sync::mpsc::{SyncSender, sync_channel};
+use std::sync::mpsc::{Receiver, Sender, SyncSender, channel, sync_channel};
 use std::thread::JoinHandle;
 
 /// Samples between forced chunk flushes (0.5 s of simulated time at 200 Hz).
@@ -47,14 +56,67 @@ pub const HAND_OVER_EVERY: usize = 8;
 
 type McapWriter = mcap::Writer<BufWriter<File>>;
 
+/// One output sample handed to the writer thread unencoded: it owns a copy of the numbers
+/// its messages need and encodes them there ([`LogWriter::put_sample`]).
+pub trait DeferredSample: Any + Send {
+    /// Appends the sample's messages to `out`, in the order they are to be written. An
+    /// error (the encoder's message) stops the log like a write error does.
+    fn encode(&self, out: &mut Messages) -> Result<(), String>;
+}
+
+/// Encoded messages one after another in one reused buffer: each with its channel and
+/// its simulated time [s].
+#[derive(Debug, Default)]
+pub struct Messages {
+    bytes: Vec<u8>,
+    list: Vec<(Channel, f64, std::ops::Range<usize>)>,
+}
+
+impl Messages {
+    /// Forgets the messages (keeps the buffers).
+    pub fn clear(&mut self) {
+        self.bytes.clear();
+        self.list.clear();
+    }
+
+    /// Appends one message that `write` encodes (the bytes of one object of the channel's
+    /// schema). On an error nothing is appended.
+    pub fn push_with<E>(
+        &mut self,
+        channel: Channel,
+        t: f64,
+        write: impl FnOnce(&mut Vec<u8>) -> Result<(), E>,
+    ) -> Result<(), E> {
+        let start = self.bytes.len();
+        if let Err(e) = write(&mut self.bytes) {
+            self.bytes.truncate(start);
+            return Err(e);
+        }
+        self.list.push((channel, t, start..self.bytes.len()));
+        Ok(())
+    }
+
+    /// The messages in order: channel, time [s], bytes.
+    pub fn iter(&self) -> impl Iterator<Item = (Channel, f64, &[u8])> {
+        self.list
+            .iter()
+            .map(|(c, t, r)| (*c, *t, &self.bytes[r.clone()]))
+    }
+}
+
+/// A message's log and publish time [ns] for simulated time `t` [s].
+fn time_ns(t: f64) -> u64 {
+    (t.max(0.0) * 1e9).round() as u64
+}
+
 /// What the writer thread does, in order.
 enum Job {
     Message {
-        channel_id: u16,
-        sequence: u32,
+        channel: Channel,
         ns: u64,
         data: Vec<u8>,
     },
+    Sample(Box<dyn DeferredSample>),
     Flush,
 }
 
@@ -65,32 +127,52 @@ struct Worker {
 }
 
 impl Worker {
-    fn spawn(mut w: McapWriter, partial: PathBuf) -> Result<Self, LogError> {
+    fn spawn(
+        mut w: McapWriter,
+        partial: PathBuf,
+        channels: [u16; CHANNELS.len()],
+        spare: Sender<Box<dyn DeferredSample>>,
+    ) -> Result<Self, LogError> {
         let (tx, rx) = sync_channel::<Vec<Job>>(QUEUED_SAMPLES.div_ceil(HAND_OVER_EVERY));
         let path = partial.clone();
         let handle = std::thread::Builder::new()
             .name("mcap-writer".into())
             .spawn(move || {
                 let err = |e| LogError::from_mcap(&partial, "cannot write", e);
+                let mut sequence = 0u32;
+                let mut write = |w: &mut McapWriter, channel: Channel, ns: u64, data: &[u8]| {
+                    sequence += 1;
+                    w.write_to_known_channel(
+                        &MessageHeader {
+                            channel_id: channels[channel as usize],
+                            sequence,
+                            log_time: ns,
+                            publish_time: ns,
+                        },
+                        data,
+                    )
+                };
+                let mut messages = Messages::default();
                 for batch in rx {
                     for job in batch {
                         match job {
-                            Job::Message {
-                                channel_id,
-                                sequence,
-                                ns,
-                                data,
-                            } => w
-                                .write_to_known_channel(
-                                    &MessageHeader {
-                                        channel_id,
-                                        sequence,
-                                        log_time: ns,
-                                        publish_time: ns,
-                                    },
-                                    &data,
-                                )
-                                .map_err(err)?,
+                            Job::Message { channel, ns, data } => {
+                                write(&mut w, channel, ns, &data).map_err(err)?
+                            }
+                            Job::Sample(sample) => {
+                                messages.clear();
+                                sample.encode(&mut messages).map_err(|message| {
+                                    LogError::Encode {
+                                        path: partial.clone(),
+                                        message,
+                                    }
+                                })?;
+                                for (channel, t, data) in messages.iter() {
+                                    write(&mut w, channel, time_ns(t), data).map_err(err)?;
+                                }
+                                // Back for reuse; the run may have dropped its end already.
+                                let _ = spare.send(sample);
+                            }
                             Job::Flush => w.flush().map_err(err)?,
                         }
                     }
@@ -139,8 +221,8 @@ pub struct LogWriter {
     lock: File,
     path: PathBuf,
     partial: PathBuf,
-    channels: [u16; CHANNELS.len()],
-    seq: u32,
+    /// The deferred samples the writer thread has encoded and written, for reuse.
+    spare: Receiver<Box<dyn DeferredSample>>,
     since_flush: usize,
     /// Samples since the last hand-over to the writer thread.
     since_hand_over: usize,
@@ -213,15 +295,15 @@ impl LogWriter {
             })
             .map_err(err)?;
         }
+        let (spare_tx, spare) = channel();
         Ok(Self {
-            worker: Some(Worker::spawn(w, partial.clone())?),
+            worker: Some(Worker::spawn(w, partial.clone(), channels, spare_tx)?),
             batch: Vec::new(),
             complete: 0,
             lock,
             path: path.to_owned(),
             partial,
-            channels,
-            seq: 0,
+            spare,
             since_flush: 0,
             since_hand_over: 0,
         })
@@ -250,15 +332,26 @@ impl LogWriter {
     /// Writes one message already encoded as the channel's JSON (`data`, the bytes of one
     /// object of its schema) on `channel` at simulated time `t` [s].
     pub fn put_encoded(&mut self, channel: Channel, t: f64, data: &[u8]) -> Result<(), LogError> {
-        let ns = (t.max(0.0) * 1e9).round() as u64;
-        self.seq += 1;
         self.batch.push(Job::Message {
-            channel_id: self.channels[channel as usize],
-            sequence: self.seq,
-            ns,
+            channel,
+            ns: time_ns(t),
             data: data.to_vec(),
         });
         Ok(())
+    }
+
+    /// Hands over one sample's messages to be encoded on the writer thread (in their
+    /// place among the messages put before and after). An encoding error comes back like
+    /// a write error, at a later hand-over.
+    pub fn put_sample(&mut self, sample: Box<dyn DeferredSample>) {
+        self.batch.push(Job::Sample(sample));
+    }
+
+    /// A sample of type `T` the writer thread has written, back for reuse (its buffers
+    /// keep their capacity); `None` if there is none yet.
+    pub fn spare_sample<T: DeferredSample>(&mut self) -> Option<Box<T>> {
+        let sample: Box<dyn Any> = self.spare.try_recv().ok()?;
+        sample.downcast::<T>().ok()
     }
 
     /// Marks the end of one output sample (all its channels written); every
