@@ -62,6 +62,27 @@ pub fn rotated_vector_partial(th: &Vector4<f64>, a: &Vector3<f64>) -> Matrix3x4<
     m
 }
 
+/// `B(th, a) x` (see [`rotated_vector_partial`]) without forming `B`:
+/// `4 th0 x0 a + 2 x0 (e x a) + 2 (e . a) x_e + 2 (x_e . a) e + 2 th0 (x_e x a)`.
+/// The same up to round-off; fewer operations where only the product is needed.
+pub fn rotated_vector_rate(th: &Vector4<f64>, x: &Vector4<f64>, a: &Vector3<f64>) -> Vector3<f64> {
+    let e = Vector3::new(th[1], th[2], th[3]);
+    let xe = Vector3::new(x[1], x[2], x[3]);
+    a * (4.0 * th[0] * x[0])
+        + e.cross(a) * (2.0 * x[0])
+        + xe * (2.0 * e.dot(a))
+        + e * (2.0 * xe.dot(a))
+        + xe.cross(a) * (2.0 * th[0])
+}
+
+/// The convective term `B(x, a) x` of a body-fixed vector `a` at Euler-parameter rate
+/// `x` ([`rotated_vector_rate`] with `th = x`):
+/// `4 x0^2 a + 4 x0 (x_e x a) + 4 (x_e . a) x_e`.
+pub fn rotated_vector_convective(x: &Vector4<f64>, a: &Vector3<f64>) -> Vector3<f64> {
+    let xe = Vector3::new(x[1], x[2], x[3]);
+    (a * x[0] + xe.cross(a)) * (4.0 * x[0]) + xe * (4.0 * xe.dot(a))
+}
+
 /// Euler parameters of a rotation by `angle` (rad) about unit `axis`.
 pub fn from_axis_angle(axis: &Vector3<f64>, angle: f64) -> Vector4<f64> {
     let n = axis.normalize();
@@ -128,6 +149,22 @@ pub fn from_rotation_matrix(a: &Matrix3<f64>) -> Vector4<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_products_equal_the_partial_times_the_rate() {
+        // Off the unit sphere too: both forms are exact for every th. Tolerance: a few
+        // ulps of the terms' size (|th| |x| |a| ~ 1 here), the same sums in other orders.
+        let th = Vector4::new(0.3, -0.5, 0.7, 0.2) * 1.3;
+        let x = Vector4::new(-1.1, 0.4, 2.0, -0.6);
+        let a = Vector3::new(0.25, -1.5, 0.8);
+        let b = rotated_vector_partial(&th, &a) * x;
+        assert!((rotated_vector_rate(&th, &x, &a) - b).norm() < 1e-14 * b.norm());
+        let c = rotated_vector_partial(&x, &a) * x;
+        assert!((rotated_vector_convective(&x, &a) - c).norm() < 1e-14 * c.norm());
+        assert!((rotated_vector_rate(&x, &x, &a) - c).norm() < 1e-14 * c.norm());
+        // Not vacuous: the terms are of order one.
+        assert!(b.norm() > 0.5 && c.norm() > 0.5);
+    }
 
     #[test]
     fn identities_hold_at_a_unit_th() {

@@ -5,7 +5,9 @@
 
 use super::{BodyDynamics, EULER_OFFSET};
 use crate::marker::{Marker, MarkerState};
-use crate::rotation::{g_matrix, rotated_vector_partial, rotation_matrix};
+use crate::rotation::{
+    g_matrix, rotated_vector_convective, rotated_vector_partial, rotation_matrix,
+};
 use nalgebra::{DMatrix, Matrix3, Vector3, Vector4};
 
 #[derive(Debug, Clone)]
@@ -89,9 +91,11 @@ impl BodyDynamics for RigidBody {
             let bv = rotated_vector_partial(&th, &v);
             out.axes[k] = a * v;
             out.axes_dot[k] = bv * thd;
-            out.jac_axes[k].as_mut_slice().fill(0.0);
-            out.jac_axes[k].fixed_view_mut::<3, 4>(0, 3).copy_from(&bv);
-            out.conv_axes[k] = rotated_vector_partial(&thd, &v) * thd;
+            // Every column written: none on R, B on th.
+            let jac = &mut out.jac_axes[k];
+            jac.fixed_view_mut::<3, 3>(0, 0).fill(0.0);
+            jac.fixed_view_mut::<3, 4>(0, 3).copy_from(&bv);
+            out.conv_axes[k] = rotated_vector_convective(&thd, &v);
         }
     }
     fn marker_point_kinematics(
@@ -109,11 +113,11 @@ impl BodyDynamics for RigidBody {
         out.position = Vector3::new(q[0], q[1], q[2]) + a * u;
         let bthd = b * thd;
         out.velocity = Vector3::new(qdot[0], qdot[1], qdot[2]) + bthd;
-        out.jac_pos.as_mut_slice().fill(0.0);
+        // Every column written (the block is 3 x 7): I on R, B on th.
         out.jac_pos
             .fixed_view_mut::<3, 3>(0, 0)
             .copy_from(&Matrix3::identity());
         out.jac_pos.fixed_view_mut::<3, 4>(0, 3).copy_from(&b);
-        out.conv_pos = rotated_vector_partial(&thd, &u) * thd;
+        out.conv_pos = rotated_vector_convective(&thd, &u);
     }
 }

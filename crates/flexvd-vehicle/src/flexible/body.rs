@@ -15,7 +15,9 @@ use super::FlexibleBody;
 use super::rotation::{frob, rotation_convective, rotation_partials, rotation_rate};
 use flexvd_mbd::body::BodyDynamics;
 use flexvd_mbd::marker::{Marker, MarkerState};
-use flexvd_mbd::rotation::{rotated_vector_partial, rotation_matrix};
+use flexvd_mbd::rotation::{
+    rotated_vector_convective, rotated_vector_partial, rotated_vector_rate, rotation_matrix,
+};
 use nalgebra::{DMatrix, Matrix3, Vector3, Vector4};
 
 const P0: usize = 7;
@@ -267,16 +269,16 @@ impl BodyDynamics for FlexibleBody {
             let bv = rotated_vector_partial(&th, &v);
             out.axes[k] = a * v;
             out.axes_dot[k] = bv * thd + a * v_rate;
-            out.jac_axes[k].as_mut_slice().fill(0.0);
-            out.jac_axes[k].fixed_view_mut::<3, 4>(0, 3).copy_from(&bv);
+            // Every column written: none on R, B on th, the modes' rotations.
+            let jac = &mut out.jac_axes[k];
+            jac.fixed_view_mut::<3, 3>(0, 0).fill(0.0);
+            jac.fixed_view_mut::<3, 4>(0, 3).copy_from(&bv);
             for ai in 0..nm {
                 let c = a * self.rot_rows(m, ai).cross(&v0);
-                out.jac_axes[k]
-                    .fixed_view_mut::<3, 1>(0, P0 + ai)
-                    .copy_from(&c);
+                jac.fixed_view_mut::<3, 1>(0, P0 + ai).copy_from(&c);
             }
-            out.conv_axes[k] = rotated_vector_partial(&thd, &v) * thd
-                + rotated_vector_partial(&th, &v_rate) * thd * 2.0;
+            out.conv_axes[k] =
+                rotated_vector_convective(&thd, &v) + rotated_vector_rate(&th, &thd, &v_rate) * 2.0;
         }
     }
 
@@ -288,7 +290,7 @@ impl BodyDynamics for FlexibleBody {
         let a = rotation_matrix(&th);
         let mut u = m.point;
         let mut u_rate = Vector3::zeros();
-        out.jac_pos.as_mut_slice().fill(0.0);
+        // Every column written below: I on R, B on th, the modes' translations.
         for ai in 0..nm {
             let t = self.marker_rows(m, ai);
             u += t * p[ai];
@@ -304,7 +306,7 @@ impl BodyDynamics for FlexibleBody {
             .fixed_view_mut::<3, 3>(0, 0)
             .copy_from(&Matrix3::identity());
         out.jac_pos.fixed_view_mut::<3, 4>(0, 3).copy_from(&b);
-        out.conv_pos = rotated_vector_partial(&thd, &u) * thd
-            + rotated_vector_partial(&th, &u_rate) * thd * 2.0;
+        out.conv_pos =
+            rotated_vector_convective(&thd, &u) + rotated_vector_rate(&th, &thd, &u_rate) * 2.0;
     }
 }
