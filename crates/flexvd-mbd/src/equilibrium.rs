@@ -6,7 +6,11 @@
 //! horizontal position and heading, whose Jacobian would otherwise be singular). The
 //! Jacobian columns for `q` are forward differences of the residual (the models are
 //! small; an analytic stiffness matrix is not worth its code), those for the multipliers
-//! are exact. Allocates: it runs once, before the step loop.
+//! are exact: the residual is linear in them, with the constraint gradients as
+//! coefficients. A Jacobian is kept for the next iterations while each of them reduces
+//! the merit function at least [`KEEP_JACOBIAN_BELOW`]-fold (a chord step costs one
+//! residual, a new Jacobian `n_q + 1`), and formed anew otherwise or when its step finds
+//! no decrease. Allocates: it runs once, before the step loop.
 
 use crate::body::EULER_OFFSET;
 use crate::data::Data;
@@ -16,6 +20,12 @@ use crate::model::Model;
 use crate::rotation::e_matrix;
 use nalgebra::{DMatrix, DVector, Vector4};
 use serde::Deserialize;
+
+/// A Newton iteration keeps its Jacobian for the next one if it reduced the merit function
+/// (the squared scaled residual) below this fraction of its value: a reduction that
+/// Newton's quadratic convergence gives near the solution. Above it the Jacobian is
+/// formed anew (a chord step converging slowly costs more residuals than a new one).
+pub const KEEP_JACOBIAN_BELOW: f64 = 1e-3;
 
 /// A degree of freedom of one body, in inertial axes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -201,32 +211,21 @@ pub fn solve(
             && (nz == nq || r.rows(nq, nz - nq).amax() <= opts.position_tol)
     };
     let mut jac = DMatrix::zeros(nz, nz);
+    // The factored Jacobian, while it is kept (see KEEP_JACOBIAN_BELOW).
+    let mut lu = None;
     for it in 0..opts.max_iterations {
         if converged(&r) {
             return finish(model, data, &z, &r, it);
         }
-        // Forward differences in q (step relative to the coordinate's size).
-        for c in 0..nq {
-            let h = 1e-7 * z[c].abs().max(1.0);
-            let save = z[c];
-            z[c] = save + h;
-            residual(model, data, &holds, &z, &mut r_trial)?;
-            z[c] = save;
-            for i in 0..nz {
-                jac[(i, c)] = (r_trial[i] - r[i]) / h;
+        let fresh = lu.is_none();
+        let factor = match lu.take() {
+            Some(f) => f,
+            None => {
+                jacobian(model, data, &holds, &mut z, &r, &mut r_trial, &mut jac)?;
+                jac.clone().lu()
             }
-        }
-        // Exact multiplier columns: the residual is linear in them.
-        for c in nq..nz {
-            let save = z[c];
-            z[c] = save + 1.0;
-            residual(model, data, &holds, &z, &mut r_trial)?;
-            z[c] = save;
-            for i in 0..nz {
-                jac[(i, c)] = r_trial[i] - r[i];
-            }
-        }
-        let Some(dz) = jac.clone().lu().solve(&(-&r)) else {
+        };
+        let Some(dz) = factor.solve(&(-&r)) else {
             return Err(Failure::EquilibriumNotConverged {
                 residual: r.amax(),
                 iterations: it,
@@ -248,17 +247,25 @@ pub fn solve(
             }
             alpha *= 0.5;
         }
-        if !accepted {
-            residual(model, data, &holds, &z, &mut r)?;
-            if converged(&r) {
-                return finish(model, data, &z, &r, it + 1);
+        if accepted {
+            if merit(&r) < KEEP_JACOBIAN_BELOW * m0 {
+                lu = Some(factor);
             }
-            return Err(Failure::EquilibriumNotConverged {
-                residual: r.amax(),
-                iterations: it + 1,
-                hint: "the line search found no decrease".into(),
-            });
+            continue;
         }
+        if !fresh {
+            // A kept Jacobian's step found no decrease: the next iteration forms a new one.
+            continue;
+        }
+        residual(model, data, &holds, &z, &mut r)?;
+        if converged(&r) {
+            return finish(model, data, &z, &r, it + 1);
+        }
+        return Err(Failure::EquilibriumNotConverged {
+            residual: r.amax(),
+            iterations: it + 1,
+            hint: "the line search found no decrease".into(),
+        });
     }
     residual(model, data, &holds, &z, &mut r)?;
     if converged(&r) {
@@ -269,6 +276,62 @@ pub fn solve(
         iterations: opts.max_iterations,
         hint: "iteration limit".into(),
     })
+}
+
+/// The residual's Jacobian at `z` (residual `r`) into `jac`: forward differences in `q`
+/// (step relative to the coordinate's size), the multipliers' columns exact. `z` comes
+/// back unchanged, `data` evaluated at `z`.
+fn jacobian(
+    model: &Model,
+    data: &mut Data,
+    holds: &Holds,
+    z: &mut DVector<f64>,
+    r: &DVector<f64>,
+    r_trial: &mut DVector<f64>,
+    jac: &mut DMatrix<f64>,
+) -> Result<(), Failure> {
+    let (nq, nc, nb) = (model.n_q, model.n_c, model.bodies.len());
+    let nz = z.len();
+    for c in 0..nq {
+        let h = 1e-7 * z[c].abs().max(1.0);
+        let save = z[c];
+        z[c] = save + h;
+        residual(model, data, holds, z, r_trial)?;
+        z[c] = save;
+        for i in 0..nz {
+            jac[(i, c)] = (r_trial[i] - r[i]) / h;
+        }
+    }
+    // The multipliers' coefficients are the gradients at z itself.
+    residual(model, data, holds, z, r_trial)?;
+    jac.columns_mut(nq, nz - nq).fill(0.0);
+    for (jk, jt) in model.joints.iter().enumerate() {
+        let js = &data.joints[jk];
+        for e in 0..jt.n_equations() {
+            let col = nq + jt.row + e;
+            for (body, g) in [(jt.body_i, &js.jac_i), (jt.body_j, &js.jac_j)] {
+                if let Some(b) = body {
+                    let o = model.bodies[b].offset;
+                    for c in 0..g.ncols() {
+                        jac[(o + c, col)] -= g[(e, c)];
+                    }
+                }
+            }
+        }
+    }
+    for (b, body) in model.bodies.iter().enumerate() {
+        let o = body.offset + EULER_OFFSET;
+        for a in 0..4 {
+            jac[(o + a, nq + nc + b)] = -data.q[o + a];
+        }
+    }
+    for k in 0..holds.rows.len() {
+        let (o, _, g) = holds.eval(model, &data.q, k);
+        for (c, gc) in g.iter().enumerate() {
+            jac[(o + c, nq + nc + nb + k)] = -gc;
+        }
+    }
+    Ok(())
 }
 
 fn finish(
@@ -290,4 +353,111 @@ fn finish(
         force_residual: r.rows(0, nq).amax(),
         constraint_residual,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ModelBuilder;
+    use crate::body::rigid::RigidBody;
+    use crate::force::gravity::Gravity;
+    use crate::joint::JointKind;
+    use crate::marker::Marker;
+    use nalgebra::{Matrix3, Vector3};
+
+    fn marker(name: &str, body: Option<usize>, point: Vector3<f64>) -> Marker {
+        Marker {
+            name: name.into(),
+            body,
+            point,
+            axes: Matrix3::identity(),
+            node: None,
+        }
+    }
+
+    /// The exact multiplier columns equal the residual's change for a unit multiplier
+    /// (the residual is linear in them): a revolute and a spherical joint between two
+    /// bodies and ground, off the unit sphere and off the constraints, with a hold.
+    #[test]
+    fn the_multiplier_columns_are_the_residuals_coefficients() {
+        let mut b = ModelBuilder::new("two links");
+        let body = |b: &mut ModelBuilder, name: &str, r: Vector3<f64>, th: Vector4<f64>| {
+            b.add_rigid_body(
+                name,
+                RigidBody {
+                    mass: 2.0,
+                    inertia: Matrix3::from_diagonal(&Vector3::new(0.1, 0.2, 0.3)),
+                },
+                r,
+                th,
+                Vector3::zeros(),
+                Vector3::zeros(),
+            )
+        };
+        let l1 = body(
+            &mut b,
+            "l1",
+            Vector3::new(0.5, 0.02, -0.01),
+            Vector4::new(1.01, 0.05, -0.02, 0.1),
+        );
+        let l2 = body(
+            &mut b,
+            "l2",
+            Vector3::new(1.4, -0.1, 0.2),
+            Vector4::new(0.97, -0.1, 0.2, 0.05),
+        );
+        let g0 = b.add_marker(marker("g0", None, Vector3::zeros()));
+        let a1 = b.add_marker(marker("a1", Some(l1), Vector3::new(-0.5, 0.0, 0.0)));
+        let b1 = b.add_marker(marker("b1", Some(l1), Vector3::new(0.5, 0.0, 0.0)));
+        let a2 = b.add_marker(marker("a2", Some(l2), Vector3::new(-0.5, 0.0, 0.0)));
+        b.add_joint("hinge", JointKind::Revolute, g0, a1);
+        b.add_joint("ball", JointKind::Spherical, b1, a2);
+        b.add_force(Box::new(Gravity {
+            name: "g".into(),
+            g: Vector3::new(0.0, 0.0, -9.81),
+        }));
+        let model = b.build();
+        let mut data = Data::new(&model);
+        let hold = vec![HeldDof {
+            body: "l2".into(),
+            dof: Dof::RotX,
+        }];
+        let holds = Holds::new(&model, &model.q0, &hold).unwrap();
+        let (nq, nz) = (model.n_q, model.n_q + model.n_c + 2 + 1);
+        let mut z = DVector::zeros(nz);
+        z.rows_mut(0, nq).copy_from(&model.q0);
+        for c in nq..nz {
+            z[c] = 0.3 * (c as f64) - 2.0;
+        }
+        let (mut r, mut r1) = (DVector::zeros(nz), DVector::zeros(nz));
+        residual(&model, &mut data, &holds, &z, &mut r).unwrap();
+        let mut jac = DMatrix::zeros(nz, nz);
+        let mut scratch = DVector::zeros(nz);
+        let z0 = z.clone();
+        jacobian(
+            &model,
+            &mut data,
+            &holds,
+            &mut z,
+            &r,
+            &mut scratch,
+            &mut jac,
+        )
+        .unwrap();
+        assert_eq!(z, z0, "the Jacobian leaves z as it was");
+        let mut largest: f64 = 0.0;
+        for c in nq..nz {
+            let mut zc = z.clone();
+            zc[c] += 1.0;
+            residual(&model, &mut data, &holds, &zc, &mut r1).unwrap();
+            let fd = &r1 - &r;
+            // Linear: the difference is exact up to the round-off of the residual's
+            // entries (forces of ~20 N, so 1e-13 absolute).
+            let err = (jac.column(c) - fd).amax();
+            assert!(err < 1e-13, "column {c}: {err:.2e}");
+            largest = largest.max(jac.column(c).amax());
+        }
+        // Not vacuous: the columns carry the joints' gradients (order one).
+        assert!(largest > 0.5, "{largest}");
+    }
 }
