@@ -325,26 +325,28 @@ impl Adams {
             if k >= nsp1 {
                 for i in nsp1..=k {
                     let b = self.beta[i];
-                    for l in 0..n {
-                        self.phi[i * n + l] *= b;
+                    for v in &mut self.phi[i * n..(i + 1) * n] {
+                        *v *= b;
                     }
                 }
             }
-            for l in 0..n {
-                self.phi[kp2 * n + l] = self.phi[kp1 * n + l];
-                self.phi[kp1 * n + l] = 0.0;
-                self.p[l] = 0.0;
-            }
+            self.phi.copy_within(kp1 * n..(kp1 + 1) * n, kp2 * n);
+            self.phi[kp1 * n..(kp1 + 1) * n].fill(0.0);
+            self.p.fill(0.0);
+            // Slices instead of indices in the inner loops (no bounds checks; the same
+            // operations in the same order).
             for j in 1..=k {
                 let i = kp1 - j;
                 let gi = self.g[i];
-                for l in 0..n {
-                    self.p[l] += gi * self.phi[i * n + l];
-                    self.phi[i * n + l] += self.phi[(i + 1) * n + l];
+                let (lo, hi) = self.phi.split_at_mut((i + 1) * n);
+                let (row, next) = (&mut lo[i * n..], &hi[..n]);
+                for ((p, r), nx) in self.p.iter_mut().zip(row.iter_mut()).zip(next) {
+                    *p += gi * *r;
+                    *r += *nx;
                 }
             }
-            for l in 0..n {
-                self.p[l] = self.y[l] + self.h * self.p[l];
+            for (p, y) in self.p.iter_mut().zip(&self.y) {
+                *p = *y + self.h * *p;
             }
             self.x = xold + self.h;
             let absh = self.h.abs();
@@ -440,13 +442,17 @@ impl Adams {
         sys.project(self.x, &mut self.y)?;
         sys.rhs(self.x, &self.y, &mut self.yp)?;
         self.stats.function_evaluations += 1;
-        for l in 0..n {
-            self.phi[kp1 * n + l] = self.yp[l] - self.ph(l, 1);
-            self.phi[kp2 * n + l] = self.phi[kp1 * n + l] - self.phi[kp2 * n + l];
-        }
-        for i in 1..=k {
-            for l in 0..n {
-                self.phi[i * n + l] += self.phi[kp1 * n + l];
+        {
+            let (lo, hi) = self.phi.split_at_mut(kp1 * n);
+            let (d1, (dk1, dk2)) = (&lo[n..2 * n], hi.split_at_mut(n));
+            for (((a, b), yp), d) in dk1.iter_mut().zip(&mut dk2[..n]).zip(&self.yp).zip(d1) {
+                *a = *yp - *d;
+                *b = *a - *b;
+            }
+            for i in 1..=k {
+                for (v, a) in lo[i * n..(i + 1) * n].iter_mut().zip(&*dk1) {
+                    *v += *a;
+                }
             }
         }
         let absh = self.h.abs();
