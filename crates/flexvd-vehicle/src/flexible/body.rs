@@ -30,35 +30,85 @@ fn th_of(q: &[f64]) -> Vector4<f64> {
 }
 
 impl FlexibleBody {
-    /// Body-frame position `u` and modal Jacobian rows of a marker: at node `n` with
-    /// offset `d = point - x_n` rigidly attached to the node (`u = point + S_n p + phi_n x d`),
-    /// rows `T_n = S_n - d~ P_n`; off-node markers move with the reference frame only.
-    fn marker_rows(&self, m: &Marker, a: usize) -> Vector3<f64> {
+    /// Mode `a`'s rows at marker `m`, read from the node's six entries at once: the
+    /// translation `T_n = S_n - d~ P_n` of a marker at node `n` with offset
+    /// `d = point - x_n` rigidly attached to the node (`u = point + S_n p + phi_n x d`), and
+    /// the rotation `P_n`; off-node markers move with the reference frame only (zeros).
+    fn marker_mode_rows(&self, m: &Marker, a: usize) -> (Vector3<f64>, Vector3<f64>) {
         match m.node {
             Some(n) => {
-                let s = Vector3::new(
-                    self.node_mode(n, a, 0),
-                    self.node_mode(n, a, 1),
-                    self.node_mode(n, a, 2),
-                );
-                let r = Vector3::new(
-                    self.node_mode(n, a, 3),
-                    self.node_mode(n, a, 4),
-                    self.node_mode(n, a, 5),
-                );
-                s + r.cross(&(m.point - self.nodes[n]))
+                let base = (self.n_modes() * n + a) * 6;
+                let e = &self.node_modes[base..base + 6];
+                let s = Vector3::new(e[0], e[1], e[2]);
+                let r = Vector3::new(e[3], e[4], e[5]);
+                (s + r.cross(&(m.point - self.nodes[n])), r)
             }
-            None => Vector3::zeros(),
+            None => (Vector3::zeros(), Vector3::zeros()),
         }
     }
-    fn rot_rows(&self, m: &Marker, a: usize) -> Vector3<f64> {
-        match m.node {
-            Some(n) => Vector3::new(
-                self.node_mode(n, a, 3),
-                self.node_mode(n, a, 4),
-                self.node_mode(n, a, 5),
-            ),
-            None => Vector3::zeros(),
+
+    /// Marker kinematics (the point; with `axes` also the axes): paper eqns 15-18, the
+    /// point carries the nodal translation, the axes the nodal small rotation, a
+    /// direction v becoming A (I + phi~) v. One pass over the modes for both.
+    fn kinematics_of_marker(
+        &self,
+        m: &Marker,
+        q: &[f64],
+        qd: &[f64],
+        out: &mut MarkerState,
+        axes: bool,
+    ) {
+        let nm = self.n_modes();
+        let (p, pd) = (&q[P0..P0 + nm], &qd[P0..P0 + nm]);
+        let th = th_of(q);
+        let thd = th_of(qd);
+        let a = rotation_matrix(&th);
+        let mut u = m.point;
+        let mut u_rate = Vector3::zeros();
+        let mut phi = Vector3::zeros();
+        let mut phi_rate = Vector3::zeros();
+        let v0 = [0, 1, 2].map(|k| m.axes.column(k).into_owned());
+        // Every column of the Jacobians is written: I (points) or none (axes) on R, B on
+        // th (below), the modes' translations or rotations here.
+        for ai in 0..nm {
+            let (t, r) = self.marker_mode_rows(m, ai);
+            u += t * p[ai];
+            u_rate += t * pd[ai];
+            out.jac_pos
+                .fixed_view_mut::<3, 1>(0, P0 + ai)
+                .copy_from(&(a * t));
+            if axes {
+                phi += r * p[ai];
+                phi_rate += r * pd[ai];
+                for (jac, v0) in out.jac_axes.iter_mut().zip(&v0) {
+                    jac.fixed_view_mut::<3, 1>(0, P0 + ai)
+                        .copy_from(&(a * r.cross(v0)));
+                }
+            }
+        }
+        let b = rotated_vector_partial(&th, &u);
+        out.position = v3(q) + a * u;
+        out.velocity = v3(qd) + b * thd + a * u_rate;
+        out.jac_pos
+            .fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&Matrix3::identity());
+        out.jac_pos.fixed_view_mut::<3, 4>(0, 3).copy_from(&b);
+        out.conv_pos =
+            rotated_vector_convective(&thd, &u) + rotated_vector_rate(&th, &thd, &u_rate) * 2.0;
+        if !axes {
+            return;
+        }
+        for (k, v0) in v0.iter().enumerate() {
+            let v = v0 + phi.cross(v0);
+            let v_rate = phi_rate.cross(v0);
+            let bv = rotated_vector_partial(&th, &v);
+            out.axes[k] = a * v;
+            out.axes_dot[k] = bv * thd + a * v_rate;
+            let jac = &mut out.jac_axes[k];
+            jac.fixed_view_mut::<3, 3>(0, 0).fill(0.0);
+            jac.fixed_view_mut::<3, 4>(0, 3).copy_from(&bv);
+            out.conv_axes[k] =
+                rotated_vector_convective(&thd, &v) + rotated_vector_rate(&th, &thd, &v_rate) * 2.0;
         }
     }
 }
@@ -247,66 +297,10 @@ impl BodyDynamics for FlexibleBody {
     }
 
     fn marker_kinematics(&self, m: &Marker, q: &[f64], qd: &[f64], out: &mut MarkerState) {
-        // Paper eqns 15-18: the point carries the nodal translation, the axes the nodal
-        // small rotation, a direction v becoming A (I + phi~) v.
-        self.marker_point_kinematics(m, q, qd, out);
-        let nm = self.n_modes();
-        let (p, pd) = (&q[P0..P0 + nm], &qd[P0..P0 + nm]);
-        let th = th_of(q);
-        let thd = th_of(qd);
-        let a = rotation_matrix(&th);
-        let mut phi = Vector3::zeros();
-        let mut phi_rate = Vector3::zeros();
-        for ai in 0..nm {
-            let r = self.rot_rows(m, ai);
-            phi += r * p[ai];
-            phi_rate += r * pd[ai];
-        }
-        for k in 0..3 {
-            let v0 = m.axes.column(k).into_owned();
-            let v = v0 + phi.cross(&v0);
-            let v_rate = phi_rate.cross(&v0);
-            let bv = rotated_vector_partial(&th, &v);
-            out.axes[k] = a * v;
-            out.axes_dot[k] = bv * thd + a * v_rate;
-            // Every column written: none on R, B on th, the modes' rotations.
-            let jac = &mut out.jac_axes[k];
-            jac.fixed_view_mut::<3, 3>(0, 0).fill(0.0);
-            jac.fixed_view_mut::<3, 4>(0, 3).copy_from(&bv);
-            for ai in 0..nm {
-                let c = a * self.rot_rows(m, ai).cross(&v0);
-                jac.fixed_view_mut::<3, 1>(0, P0 + ai).copy_from(&c);
-            }
-            out.conv_axes[k] =
-                rotated_vector_convective(&thd, &v) + rotated_vector_rate(&th, &thd, &v_rate) * 2.0;
-        }
+        self.kinematics_of_marker(m, q, qd, out, true);
     }
 
     fn marker_point_kinematics(&self, m: &Marker, q: &[f64], qd: &[f64], out: &mut MarkerState) {
-        let nm = self.n_modes();
-        let (p, pd) = (&q[P0..P0 + nm], &qd[P0..P0 + nm]);
-        let th = th_of(q);
-        let thd = th_of(qd);
-        let a = rotation_matrix(&th);
-        let mut u = m.point;
-        let mut u_rate = Vector3::zeros();
-        // Every column written below: I on R, B on th, the modes' translations.
-        for ai in 0..nm {
-            let t = self.marker_rows(m, ai);
-            u += t * p[ai];
-            u_rate += t * pd[ai];
-            out.jac_pos
-                .fixed_view_mut::<3, 1>(0, P0 + ai)
-                .copy_from(&(a * t));
-        }
-        let b = rotated_vector_partial(&th, &u);
-        out.position = v3(q) + a * u;
-        out.velocity = v3(qd) + b * thd + a * u_rate;
-        out.jac_pos
-            .fixed_view_mut::<3, 3>(0, 0)
-            .copy_from(&Matrix3::identity());
-        out.jac_pos.fixed_view_mut::<3, 4>(0, 3).copy_from(&b);
-        out.conv_pos =
-            rotated_vector_convective(&thd, &u) + rotated_vector_rate(&th, &thd, &u_rate) * 2.0;
+        self.kinematics_of_marker(m, q, qd, out, false);
     }
 }
