@@ -113,11 +113,10 @@ pub fn assemble_forces(model: &Model, data: &mut Data) -> Result<(), Failure> {
     let gf = generalized_forces.as_mut_slice();
     for (b, body) in model.bodies.iter().enumerate() {
         let r = body.range();
-        body.dynamics
-            .mass_matrix(&qs[r.clone()], &mut mass_factor[b]);
-        body.dynamics.quadratic_velocity_forces(
+        body.dynamics.mass_matrix_and_velocity_forces(
             &qs[r.clone()],
             &qds[r.clone()],
+            &mut mass_factor[b],
             &mut gf[r.clone()],
         );
         body.dynamics

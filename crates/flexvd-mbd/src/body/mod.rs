@@ -26,6 +26,20 @@ pub trait BodyDynamics: std::fmt::Debug + Send + Sync {
     /// Quadratic-velocity forces `Q_v = -((M qdot)_q qdot - T_q)`, overwritten: the
     /// Lagrange form, so that `M qddot - Q_v = d/dt(T_qdot) - T_q` exactly.
     fn quadratic_velocity_forces(&self, q: &[f64], qdot: &[f64], out: &mut [f64]);
+    /// [`BodyDynamics::mass_matrix`] and [`BodyDynamics::quadratic_velocity_forces`] at
+    /// one state in one call, so that a body kind can share their work (the flexible
+    /// body's `W_a` and inertia moments); the same values as the two calls. Default: the
+    /// two calls.
+    fn mass_matrix_and_velocity_forces(
+        &self,
+        q: &[f64],
+        qdot: &[f64],
+        m: &mut DMatrix<f64>,
+        out: &mut [f64],
+    ) {
+        self.mass_matrix(q, m);
+        self.quadratic_velocity_forces(q, qdot, out);
+    }
     /// Adds internal (elastic, material damping) forces. Rigid: nothing.
     fn add_internal_forces(&self, _q: &[f64], _qdot: &[f64], _out: &mut [f64]) {}
     /// Strain energy of the internal forces' conservative part.

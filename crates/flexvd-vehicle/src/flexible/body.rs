@@ -47,6 +47,94 @@ impl FlexibleBody {
         }
     }
 
+    /// The mass matrix (into `mm`) and the quadratic-velocity forces (with the rates, into
+    /// `qv`), either or both, in one pass over the modes: each `W_a` and the moments `St`
+    /// and `U` (accumulated as `first_second_moments` does, in the same order: the same
+    /// numbers) are computed once for both. Each output's arithmetic is the same whether
+    /// the other is computed or not.
+    fn inertia_terms(
+        &self,
+        q: &[f64],
+        mut mm: Option<&mut DMatrix<f64>>,
+        mut qv: Option<(&[f64], &mut [f64])>,
+    ) {
+        let nm = self.n_modes();
+        let p = &q[P0..P0 + nm];
+        let th = th_of(q);
+        let a = rotation_matrix(&th);
+        let ak = rotation_partials(&th);
+        if let Some(mm) = mm.as_deref_mut() {
+            mm.as_mut_slice().fill(0.0);
+            for i in 0..3 {
+                mm[(i, i)] = self.mass;
+            }
+        }
+        // The rates' terms: Adot, the convective C2, and the sums over pdot.
+        let rates = qv.as_ref().map(|(qd, _)| {
+            let thd = th_of(qd);
+            (rotation_rate(&ak, &thd), rotation_convective(&thd))
+        });
+        let mut sb_pd = Vector3::zeros();
+        let mut wsum_pd = Matrix3::zeros();
+        let (mut st, mut u) = (self.s0, self.x00);
+        let ata = a.transpose() * a;
+        for ai in 0..nm {
+            let w = self.w_a(ai, p);
+            st += self.s[ai] * p[ai];
+            u += (self.xa0[ai].transpose() + w) * p[ai];
+            if let Some(mm) = mm.as_deref_mut() {
+                let c = a * self.s[ai];
+                for i in 0..3 {
+                    mm[(i, P0 + ai)] = c[i];
+                    mm[(P0 + ai, i)] = c[i];
+                }
+                let aw = a * w;
+                for k in 0..4 {
+                    let v = frob(&ak[k], &aw);
+                    mm[(3 + k, P0 + ai)] = v;
+                    mm[(P0 + ai, 3 + k)] = v;
+                }
+                for b in ai..nm {
+                    let v = frob(&ata, &self.xab[ai * nm + b]);
+                    mm[(P0 + ai, P0 + b)] = v;
+                    mm[(P0 + b, P0 + ai)] = v;
+                }
+            }
+            if let (Some((qd, out)), Some((adot, c2))) = (qv.as_mut(), rates.as_ref()) {
+                let pd = &qd[P0..P0 + nm];
+                sb_pd += self.s[ai] * pd[ai];
+                wsum_pd += w * pd[ai];
+                // Q_p,a = -[tr(A^T C2 W_a^T) + 2 tr(A^T Adot Y_a)]
+                let y = self.y_a(ai, pd);
+                out[P0 + ai] = -(frob(&a, &(c2 * w.transpose())) + 2.0 * frob(&a, &(adot * y)));
+            }
+        }
+        if let Some(mm) = mm {
+            for k in 0..4 {
+                let c = ak[k] * st;
+                for i in 0..3 {
+                    mm[(i, 3 + k)] = c[i];
+                    mm[(3 + k, i)] = c[i];
+                }
+                let aku = ak[k] * u;
+                for l in k..4 {
+                    let v = frob(&aku, &ak[l]);
+                    mm[(3 + k, 3 + l)] = v;
+                    mm[(3 + l, 3 + k)] = v;
+                }
+            }
+        }
+        if let (Some((_, out)), Some((adot, c2))) = (qv, rates) {
+            let qr = -(c2 * st + adot * sb_pd * 2.0);
+            out[..3].copy_from_slice(qr.as_slice());
+            let c2u = c2 * u;
+            let aw = adot * wsum_pd * 2.0;
+            for k in 0..4 {
+                out[3 + k] = -(frob(&ak[k], &c2u) + frob(&ak[k], &aw));
+            }
+        }
+    }
+
     /// Marker kinematics (the point; with `axes` also the axes): paper eqns 15-18, the
     /// point carries the nodal translation, the axes the nodal small rotation, a
     /// direction v becoming A (I + phi~) v. One pass over the modes for both.
@@ -122,88 +210,21 @@ impl BodyDynamics for FlexibleBody {
     }
 
     fn mass_matrix(&self, q: &[f64], mm: &mut DMatrix<f64>) {
-        let nm = self.n_modes();
-        let p = &q[P0..P0 + nm];
-        let th = th_of(q);
-        let a = rotation_matrix(&th);
-        let ak = rotation_partials(&th);
-        mm.as_mut_slice().fill(0.0);
-        for i in 0..3 {
-            mm[(i, i)] = self.mass;
-        }
-        // The modal rows first, each W_a computed once for them and for the moments St and
-        // U (accumulated as `first_second_moments` does, in the same order: the same
-        // numbers), which the rotational block then needs.
-        let (mut st, mut u) = (self.s0, self.x00);
-        let ata = a.transpose() * a;
-        for ai in 0..nm {
-            let w = self.w_a(ai, p);
-            st += self.s[ai] * p[ai];
-            u += (self.xa0[ai].transpose() + w) * p[ai];
-            let c = a * self.s[ai];
-            for i in 0..3 {
-                mm[(i, P0 + ai)] = c[i];
-                mm[(P0 + ai, i)] = c[i];
-            }
-            let aw = a * w;
-            for k in 0..4 {
-                let v = frob(&ak[k], &aw);
-                mm[(3 + k, P0 + ai)] = v;
-                mm[(P0 + ai, 3 + k)] = v;
-            }
-            for b in ai..nm {
-                let v = frob(&ata, &self.xab[ai * nm + b]);
-                mm[(P0 + ai, P0 + b)] = v;
-                mm[(P0 + b, P0 + ai)] = v;
-            }
-        }
-        for k in 0..4 {
-            let c = ak[k] * st;
-            for i in 0..3 {
-                mm[(i, 3 + k)] = c[i];
-                mm[(3 + k, i)] = c[i];
-            }
-            let aku = ak[k] * u;
-            for l in k..4 {
-                let v = frob(&aku, &ak[l]);
-                mm[(3 + k, 3 + l)] = v;
-                mm[(3 + l, 3 + k)] = v;
-            }
-        }
+        self.inertia_terms(q, Some(mm), None);
     }
 
     fn quadratic_velocity_forces(&self, q: &[f64], qd: &[f64], out: &mut [f64]) {
-        let nm = self.n_modes();
-        let (p, pd) = (&q[P0..P0 + nm], &qd[P0..P0 + nm]);
-        let th = th_of(q);
-        let thd = th_of(qd);
-        let a = rotation_matrix(&th);
-        let ak = rotation_partials(&th);
-        let adot = rotation_rate(&ak, &thd);
-        let c2 = rotation_convective(&thd);
-        let mut st = self.s0;
-        let mut u = self.x00;
-        let mut sb_pd = Vector3::zeros();
-        let mut wsum_pd = Matrix3::zeros();
-        let at = a.transpose();
-        for ai in 0..nm {
-            let w = self.w_a(ai, p);
-            st += self.s[ai] * p[ai];
-            u += (self.xa0[ai].transpose() + w) * p[ai];
-            sb_pd += self.s[ai] * pd[ai];
-            wsum_pd += w * pd[ai];
-            // Q_p,a = -[tr(A^T C2 W_a^T) + 2 tr(A^T Adot Y_a)]
-            let y = self.y_a(ai, pd);
-            out[P0 + ai] = -(frob(&a, &(c2 * w.transpose())) + 2.0 * frob(&a, &(adot * y)));
-        }
-        let _ = at;
-        let qr = -(c2 * st + adot * sb_pd * 2.0);
-        out[..3].copy_from_slice(qr.as_slice());
-        let c2u = c2 * u;
-        let aw = adot * wsum_pd * 2.0;
-        for k in 0..4 {
-            out[3 + k] = -(frob(&ak[k], &c2u) + frob(&ak[k], &aw));
-        }
+        self.inertia_terms(q, None, Some((qd, out)));
+    }
+
+    fn mass_matrix_and_velocity_forces(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        mm: &mut DMatrix<f64>,
+        out: &mut [f64],
+    ) {
+        self.inertia_terms(q, Some(mm), Some((qd, out)));
     }
 
     fn add_internal_forces(&self, q: &[f64], qd: &[f64], out: &mut [f64]) {
@@ -227,7 +248,7 @@ impl BodyDynamics for FlexibleBody {
         let th = th_of(q);
         let a = rotation_matrix(&th);
         let ak = rotation_partials(&th);
-        let (st, _) = self.first_second_moments(p);
+        let st = self.first_moment(p);
         for i in 0..3 {
             out[i] += self.mass * g[i];
         }
@@ -242,7 +263,7 @@ impl BodyDynamics for FlexibleBody {
 
     fn gravity_potential(&self, q: &[f64], g: &Vector3<f64>) -> f64 {
         let nm = self.n_modes();
-        let (st, _) = self.first_second_moments(&q[P0..P0 + nm]);
+        let st = self.first_moment(&q[P0..P0 + nm]);
         -g.dot(&(v3(q) * self.mass + rotation_matrix(&th_of(q)) * st))
     }
 
