@@ -56,6 +56,12 @@ fn mass_matrix_and_quadratic_velocity_forces_match_the_kinetic_energy() {
         b.mass_matrix(&q, &mut m);
         let mut qv = vec![0.0; n];
         b.quadratic_velocity_forces(&q, &qd, &mut qv);
+        // The combined call (what the solver uses, sharing W_a and the moments) gives the
+        // very numbers of the two checked below: the same arithmetic, so compared exactly;
+        // NaN-filled outputs show that it writes every entry.
+        let (mut m2, mut qv2) = (DMatrix::from_element(n, n, f64::NAN), vec![f64::NAN; n]);
+        b.mass_matrix_and_velocity_forces(&q, &qd, &mut m2, &mut qv2);
+        assert!(m2 == m && qv2 == qv, "the combined call differs");
         let t = |q: &[f64], qd: &[f64]| b.kinetic_energy(q, qd);
         let shift = |v: &[f64], i: usize, h: f64| {
             let mut w = v.to_vec();
