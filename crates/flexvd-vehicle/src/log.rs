@@ -8,8 +8,6 @@ use crate::vehicle::Vehicle;
 use flexvd_files::log::{Channel, DeferredSample, LogError, LogWriter, Messages};
 use flexvd_files::road_profile::{self, RoadProfile, TrackProfile};
 use flexvd_mbd::Sample;
-use serde::Serialize;
-use serde::ser::Serializer;
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -130,14 +128,14 @@ impl SampleNames {
 }
 
 /// One output sample's numbers, copied out of the solver's data so that its messages can
-/// be encoded elsewhere (on the log's writer thread), and encoded as JSON by typed
-/// serialization (no `serde_json::Value` trees). The bytes are the ones the former
-/// `json!` trees gave: serde_json's `Value` objects are sorted maps (the workspace does
-/// not switch on its `preserve_order` feature), so every message struct below declares
-/// its fields in bytewise-sorted key order ("R" before "ab_deflection"); the numbers go
-/// through the same serializer (shortest round-trip `f64`, `null` for a non-finite
-/// value, integers as integers). `tests/log_encoding.rs` compares the bytes with the old
-/// trees'. Reused from sample to sample: [`Self::fill`] keeps the buffers' capacity.
+/// be encoded elsewhere (on the log's writer thread), and encoded as compact JSON written
+/// by hand ([`Json`]). The bytes are the ones the former `json!` trees gave: serde_json's
+/// `Value` objects are sorted maps (the workspace does not switch on its `preserve_order`
+/// feature), so every message writes its keys in bytewise-sorted order ("R" before
+/// "ab_deflection"); the numbers go through serde_json's own formatters (shortest
+/// round-trip `f64`, `null` for a non-finite value, integers as integers).
+/// `tests/log_encoding.rs` compares the bytes with the old trees'. Reused from sample to
+/// sample: [`Self::fill`] keeps the buffers' capacity.
 #[derive(Debug, Default)]
 pub struct SampleRecord {
     names: Arc<SampleNames>,
@@ -174,127 +172,207 @@ impl SampleRecord {
         let q = &self.q[self.chassis.clone()];
         let qd = &self.qdot[self.chassis.clone()];
         let e = &sig.energy;
-        put(
-            out,
-            Channel::State,
-            t,
-            &StateMsg {
-                lambda: &self.lambda,
-                q: &self.q,
-                qdot: &self.qdot,
-                t,
-            },
-        )?;
-        put(
-            out,
-            Channel::Chassis,
-            t,
-            &ChassisMsg {
-                r: &q[..3],
-                ab_deflection: sig.ab_deflection,
-                com: &sig.chassis_com,
-                p: &q[7..],
-                pdot: &qd[7..],
-                t,
-                th: &q[3..7],
-            },
-        )?;
-        put(
-            out,
-            Channel::Forces,
-            t,
-            &ForcesMsg {
-                springs: Seq(|| {
-                    names
-                        .springs
-                        .iter()
-                        .zip(&sig.springs)
-                        .map(|(name, s)| SpringMsg {
-                            length: s.length,
-                            name,
-                            rate: s.rate,
-                            tension: s.tension,
-                        })
-                }),
-                t,
-                tires: Seq(|| {
-                    names.tires.iter().zip(&sig.tires).map(|(name, s)| TireMsg {
-                        centre: &s.centre,
-                        force: s.force,
-                        name,
-                        penetration: s.penetration,
-                        road_height: s.road_height,
-                    })
-                }),
-            },
-        )?;
-        put(
-            out,
-            Channel::Energy,
-            t,
-            &EnergyMsg {
-                dissipation_rate: e.dissipation_rate,
-                gravity: e.gravity,
-                kinetic: e.kinetic,
-                springs: e.springs,
-                strain: e.strain,
-                t,
-                tires: e.tires,
-                total: e.total,
-            },
-        )?;
-        put(
-            out,
-            Channel::Diagnostics,
-            t,
-            &DiagnosticsMsg {
-                normalization_residual: sig.normalization_residual,
-                order: sig.order,
-                position_residual: sig.position_residual,
-                step_size: sig.step_size,
-                t,
-                velocity_residual: sig.velocity_residual,
-            },
-        )?;
-        put(
-            out,
-            Channel::ChassisPoints,
-            t,
-            &PointsMsg {
-                points: Seq(|| {
-                    names
-                        .points
-                        .iter()
-                        .zip(&sig.chassis_points)
-                        .map(|((name, node), m)| PointMsg {
-                            acceleration: &m.acceleration,
-                            acceleration_body: &m.acceleration_body,
-                            name,
-                            node: *node,
-                            position: &m.position,
-                            velocity: &m.velocity,
-                            velocity_body: &m.velocity_body,
-                        })
-                }),
-                t,
-            },
-        )?;
-        put(
-            out,
-            Channel::ChassisLoads,
-            t,
-            &LoadsMsg {
-                loads: Seq(|| {
-                    sig.chassis_loads.iter().map(|l| LoadMsg {
-                        force: &l.force,
-                        moment: &l.moment,
-                        name: &l.name,
-                        node: l.node,
-                    })
-                }),
-                t,
-            },
-        )
+        out.push_with(Channel::State, t, |b| {
+            let j = &mut Json(b);
+            j.raw("{\"lambda\":");
+            j.nums(&self.lambda);
+            j.raw(",\"q\":");
+            j.nums(&self.q);
+            j.raw(",\"qdot\":");
+            j.nums(&self.qdot);
+            j.raw(",\"t\":");
+            j.num(t);
+            j.raw("}");
+            Ok(())
+        })?;
+        out.push_with(Channel::Chassis, t, |b| {
+            let j = &mut Json(b);
+            j.raw("{\"R\":");
+            j.nums(&q[..3]);
+            j.raw(",\"ab_deflection\":");
+            j.num(sig.ab_deflection);
+            j.raw(",\"com\":");
+            j.nums(&sig.chassis_com);
+            j.raw(",\"p\":");
+            j.nums(&q[7..]);
+            j.raw(",\"pdot\":");
+            j.nums(&qd[7..]);
+            j.raw(",\"t\":");
+            j.num(t);
+            j.raw(",\"th\":");
+            j.nums(&q[3..7]);
+            j.raw("}");
+            Ok(())
+        })?;
+        out.push_with(Channel::Forces, t, |b| {
+            let j = &mut Json(b);
+            j.raw("{\"springs\":[");
+            for (k, (name, s)) in names.springs.iter().zip(&sig.springs).enumerate() {
+                j.raw(if k == 0 {
+                    "{\"length\":"
+                } else {
+                    ",{\"length\":"
+                });
+                j.num(s.length);
+                j.raw(",\"name\":");
+                j.string(name)?;
+                j.raw(",\"rate\":");
+                j.num(s.rate);
+                j.raw(",\"tension\":");
+                j.num(s.tension);
+                j.raw("}");
+            }
+            j.raw("],\"t\":");
+            j.num(t);
+            j.raw(",\"tires\":[");
+            for (k, (name, s)) in names.tires.iter().zip(&sig.tires).enumerate() {
+                j.raw(if k == 0 {
+                    "{\"centre\":"
+                } else {
+                    ",{\"centre\":"
+                });
+                j.nums(&s.centre);
+                j.raw(",\"force\":");
+                j.num(s.force);
+                j.raw(",\"name\":");
+                j.string(name)?;
+                j.raw(",\"penetration\":");
+                j.num(s.penetration);
+                j.raw(",\"road_height\":");
+                j.num(s.road_height);
+                j.raw("}");
+            }
+            j.raw("]}");
+            Ok(())
+        })?;
+        out.push_with(Channel::Energy, t, |b| {
+            let j = &mut Json(b);
+            j.raw("{\"dissipation_rate\":");
+            j.num(e.dissipation_rate);
+            j.raw(",\"gravity\":");
+            j.num(e.gravity);
+            j.raw(",\"kinetic\":");
+            j.num(e.kinetic);
+            j.raw(",\"springs\":");
+            j.num(e.springs);
+            j.raw(",\"strain\":");
+            j.num(e.strain);
+            j.raw(",\"t\":");
+            j.num(t);
+            j.raw(",\"tires\":");
+            j.num(e.tires);
+            j.raw(",\"total\":");
+            j.num(e.total);
+            j.raw("}");
+            Ok(())
+        })?;
+        out.push_with(Channel::Diagnostics, t, |b| {
+            let j = &mut Json(b);
+            j.raw("{\"normalization_residual\":");
+            j.num(sig.normalization_residual);
+            j.raw(",\"order\":");
+            j.uint(sig.order);
+            j.raw(",\"position_residual\":");
+            j.num(sig.position_residual);
+            j.raw(",\"step_size\":");
+            j.num(sig.step_size);
+            j.raw(",\"t\":");
+            j.num(t);
+            j.raw(",\"velocity_residual\":");
+            j.num(sig.velocity_residual);
+            j.raw("}");
+            Ok(())
+        })?;
+        out.push_with(Channel::ChassisPoints, t, |b| {
+            let j = &mut Json(b);
+            j.raw("{\"points\":[");
+            let points = names.points.iter().zip(&sig.chassis_points);
+            for (k, ((name, node), m)) in points.enumerate() {
+                j.raw(if k == 0 {
+                    "{\"acceleration\":"
+                } else {
+                    ",{\"acceleration\":"
+                });
+                j.nums(&m.acceleration);
+                j.raw(",\"acceleration_body\":");
+                j.nums(&m.acceleration_body);
+                j.raw(",\"name\":");
+                j.string(name)?;
+                j.raw(",\"node\":");
+                j.uint(*node);
+                j.raw(",\"position\":");
+                j.nums(&m.position);
+                j.raw(",\"velocity\":");
+                j.nums(&m.velocity);
+                j.raw(",\"velocity_body\":");
+                j.nums(&m.velocity_body);
+                j.raw("}");
+            }
+            j.raw("],\"t\":");
+            j.num(t);
+            j.raw("}");
+            Ok(())
+        })?;
+        out.push_with(Channel::ChassisLoads, t, |b| {
+            let j = &mut Json(b);
+            j.raw("{\"loads\":[");
+            for (k, l) in sig.chassis_loads.iter().enumerate() {
+                j.raw(if k == 0 {
+                    "{\"force\":"
+                } else {
+                    ",{\"force\":"
+                });
+                j.nums(&l.force);
+                j.raw(",\"moment\":");
+                j.nums(&l.moment);
+                j.raw(",\"name\":");
+                j.string(&l.name)?;
+                j.raw(",\"node\":");
+                j.uint(l.node);
+                j.raw("}");
+            }
+            j.raw("],\"t\":");
+            j.num(t);
+            j.raw("}");
+            Ok(())
+        })
+    }
+}
+
+/// Compact JSON written by hand into a byte buffer, byte for byte what serde_json writes
+/// (the former encoding, and `tests/log_encoding.rs` compares with its `json!` trees):
+/// numbers through the same formatters serde_json uses (zmij's shortest round-trip `f64`,
+/// `null` for a non-finite value; itoa for integers), strings through serde_json itself
+/// (its escaping), the keys as literals. Without serde's per-field machinery the paper
+/// run's encoding costs about half the instructions (docs/vdyn-performance.md).
+struct Json<'a>(&'a mut Vec<u8>);
+
+impl Json<'_> {
+    fn raw(&mut self, s: &str) {
+        self.0.extend_from_slice(s.as_bytes());
+    }
+    fn num(&mut self, v: f64) {
+        if v.is_finite() {
+            self.raw(zmij::Buffer::new().format_finite(v));
+        } else {
+            self.raw("null");
+        }
+    }
+    fn nums(&mut self, v: &[f64]) {
+        self.0.push(b'[');
+        for (k, x) in v.iter().enumerate() {
+            if k > 0 {
+                self.0.push(b',');
+            }
+            self.num(*x);
+        }
+        self.0.push(b']');
+    }
+    fn uint(&mut self, v: usize) {
+        self.raw(itoa::Buffer::new().format(v));
+    }
+    fn string(&mut self, s: &str) -> serde_json::Result<()> {
+        serde_json::to_writer(&mut *self.0, s)
     }
 }
 
@@ -331,128 +409,6 @@ impl SampleEncoder {
     pub fn messages(&self) -> impl Iterator<Item = (Channel, &[u8])> {
         self.messages.iter().map(|(c, _, b)| (c, b))
     }
-}
-
-/// Appends `msg` as the JSON message of `channel` at time `t`.
-fn put(
-    out: &mut Messages,
-    channel: Channel,
-    t: f64,
-    msg: &impl Serialize,
-) -> serde_json::Result<()> {
-    out.push_with(channel, t, |b| serde_json::to_writer(b, msg))
-}
-
-/// A JSON array of the items a closure's iterator yields (serialized without collecting).
-struct Seq<F>(F);
-
-impl<F, I> Serialize for Seq<F>
-where
-    F: Fn() -> I,
-    I: Iterator,
-    I::Item: Serialize,
-{
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.collect_seq((self.0)())
-    }
-}
-
-// The messages, fields in sorted key order (see `SampleEncoder`).
-#[derive(Serialize)]
-struct StateMsg<'a> {
-    lambda: &'a [f64],
-    q: &'a [f64],
-    qdot: &'a [f64],
-    t: f64,
-}
-
-#[derive(Serialize)]
-struct ChassisMsg<'a> {
-    #[serde(rename = "R")]
-    r: &'a [f64],
-    ab_deflection: f64,
-    com: &'a [f64; 3],
-    p: &'a [f64],
-    pdot: &'a [f64],
-    t: f64,
-    th: &'a [f64],
-}
-
-#[derive(Serialize)]
-struct ForcesMsg<A, B> {
-    springs: A,
-    t: f64,
-    tires: B,
-}
-
-#[derive(Serialize)]
-struct SpringMsg<'a> {
-    length: f64,
-    name: &'a str,
-    rate: f64,
-    tension: f64,
-}
-
-#[derive(Serialize)]
-struct TireMsg<'a> {
-    centre: &'a [f64; 3],
-    force: f64,
-    name: &'a str,
-    penetration: f64,
-    road_height: f64,
-}
-
-#[derive(Serialize)]
-struct EnergyMsg {
-    dissipation_rate: f64,
-    gravity: f64,
-    kinetic: f64,
-    springs: f64,
-    strain: f64,
-    t: f64,
-    tires: f64,
-    total: f64,
-}
-
-#[derive(Serialize)]
-struct DiagnosticsMsg {
-    normalization_residual: f64,
-    order: usize,
-    position_residual: f64,
-    step_size: f64,
-    t: f64,
-    velocity_residual: f64,
-}
-
-#[derive(Serialize)]
-struct PointsMsg<A> {
-    points: A,
-    t: f64,
-}
-
-#[derive(Serialize)]
-struct PointMsg<'a> {
-    acceleration: &'a [f64; 3],
-    acceleration_body: &'a [f64; 3],
-    name: &'a str,
-    node: usize,
-    position: &'a [f64; 3],
-    velocity: &'a [f64; 3],
-    velocity_body: &'a [f64; 3],
-}
-
-#[derive(Serialize)]
-struct LoadsMsg<A> {
-    loads: A,
-    t: f64,
-}
-
-#[derive(Serialize)]
-struct LoadMsg<'a> {
-    force: &'a [f64; 3],
-    moment: &'a [f64; 3],
-    name: &'a str,
-    node: usize,
 }
 
 fn metadata(v: &Vehicle, meta: &LogMetadata) -> Vec<(&'static str, BTreeMap<String, String>)> {
