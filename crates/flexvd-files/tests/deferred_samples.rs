@@ -134,3 +134,53 @@ fn an_encoding_error_stops_the_log_and_names_file_and_cause() {
     assert_eq!(log.messages["/state"].len(), 20);
     assert_eq!(log.messages["/diagnostics"].len(), 20);
 }
+
+/// Live instances of `Counted` (only the test below makes them).
+static LIVE: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+struct Counted;
+
+impl Counted {
+    fn new() -> Box<Self> {
+        LIVE.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+        Box::new(Counted)
+    }
+}
+
+impl Drop for Counted {
+    fn drop(&mut self) {
+        LIVE.fetch_sub(1, std::sync::atomic::Ordering::SeqCst);
+    }
+}
+
+impl DeferredSample for Counted {
+    fn encode(&self, out: &mut Messages) -> Result<(), String> {
+        out.push_with(Channel::Energy, 0.0, |b| {
+            serde_json::to_writer(b, &json!({"t": 0.0}))
+        })
+        .map_err(|e| e.to_string())
+    }
+}
+
+#[test]
+fn used_samples_nobody_takes_back_are_dropped_not_kept() {
+    use flexvd_files::log::writer::{HAND_OVER_EVERY, QUEUED_SAMPLES, SPARE_SAMPLES};
+    let dir = tempfile::tempdir().unwrap();
+    let (_, mut w) = create(dir.path());
+    let mut most = 0;
+    for _ in 0..3000 {
+        w.put_sample(Counted::new());
+        w.end_sample().unwrap();
+        most = most.max(LIVE.load(std::sync::atomic::Ordering::SeqCst));
+    }
+    // Alive at any time: the spares kept, the batches queued (QUEUED_SAMPLES), the one the
+    // writer thread is working through and the one being handed over or filled (a batch
+    // each); without the bound all 3000 would be kept.
+    let bound = SPARE_SAMPLES + QUEUED_SAMPLES + 2 * HAND_OVER_EVERY;
+    assert!(
+        most <= bound,
+        "{most} samples alive, at most {bound} expected"
+    );
+    w.finish(15.0, RunStatus::Completed, "").unwrap();
+    assert_eq!(LIVE.load(std::sync::atomic::Ordering::SeqCst), 0);
+}

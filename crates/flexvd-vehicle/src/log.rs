@@ -161,7 +161,7 @@ impl SampleRecord {
         copy(&mut self.lambda, d.lambda.as_slice());
         // The sample's model (the solver's): the vehicle may have handed its own over.
         self.chassis = s.model.bodies[v.chassis].range();
-        self.sig.clone_from(sig);
+        self.sig.copy_from(sig);
     }
 
     /// Appends the sample's messages, one per data channel in [`SAMPLE_CHANNELS`] order.

@@ -58,6 +58,42 @@ pub struct Signals {
     pub order: usize,
 }
 
+impl Signals {
+    /// `self` becomes a copy of `o`, its vectors reusing their capacity (a derived
+    /// `clone_from` would allocate them anew). The destructuring names every field, so a
+    /// new field cannot be forgotten here.
+    pub fn copy_from(&mut self, o: &Signals) {
+        let Signals {
+            t,
+            chassis_com,
+            ab_deflection,
+            springs,
+            tires,
+            energy,
+            chassis_points,
+            chassis_loads,
+            position_residual,
+            velocity_residual,
+            normalization_residual,
+            step_size,
+            order,
+        } = o;
+        self.t = *t;
+        self.chassis_com = *chassis_com;
+        self.ab_deflection = *ab_deflection;
+        self.springs.clone_from(springs);
+        self.tires.clone_from(tires);
+        self.energy = *energy;
+        self.chassis_points.clone_from(chassis_points);
+        self.chassis_loads.clone_from(chassis_loads);
+        self.position_residual = *position_residual;
+        self.velocity_residual = *velocity_residual;
+        self.normalization_residual = *normalization_residual;
+        self.step_size = *step_size;
+        self.order = *order;
+    }
+}
+
 /// Derived signals of a sample.
 pub fn signals(vehicle: &Vehicle, s: &Sample) -> Signals {
     let model = s.model;

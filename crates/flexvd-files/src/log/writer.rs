@@ -35,7 +35,7 @@ use std::collections::BTreeMap;
 use std::fs::{File, OpenOptions};
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
-use std::sync::mpsc::{Receiver, Sender, SyncSender, channel, sync_channel};
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::thread::JoinHandle;
 
 /// Samples between forced chunk flushes (0.5 s of simulated time at 200 Hz).
@@ -53,6 +53,11 @@ pub const QUEUED_SAMPLES: usize = 32;
 /// system call that costs tens of microseconds on a virtual machine. A flush hands over at
 /// once, so what a killed run loses stays bounded as before.
 pub const HAND_OVER_EVERY: usize = 8;
+
+/// Used deferred samples kept for reuse, at most: about as many as can be in flight (the
+/// batches queued, the one being written, the one being filled), so that a run that takes
+/// them back allocates no more after its first batches.
+pub const SPARE_SAMPLES: usize = QUEUED_SAMPLES + 2 * HAND_OVER_EVERY + 1;
 
 type McapWriter = mcap::Writer<BufWriter<File>>;
 
@@ -131,7 +136,7 @@ impl Worker {
         mut w: McapWriter,
         partial: PathBuf,
         channels: [u16; CHANNELS.len()],
-        spare: Sender<Box<dyn DeferredSample>>,
+        spare: SyncSender<Box<dyn DeferredSample>>,
     ) -> Result<Self, LogError> {
         let (tx, rx) = sync_channel::<Vec<Job>>(QUEUED_SAMPLES.div_ceil(HAND_OVER_EVERY));
         let path = partial.clone();
@@ -170,8 +175,9 @@ impl Worker {
                                 for (channel, t, data) in messages.iter() {
                                     write(&mut w, channel, time_ns(t), data).map_err(err)?;
                                 }
-                                // Back for reuse; the run may have dropped its end already.
-                                let _ = spare.send(sample);
+                                // Back for reuse, unless the run's end is full (a caller
+                                // that takes none back) or gone: then it is dropped here.
+                                let _ = spare.try_send(sample);
                             }
                             Job::Flush => w.flush().map_err(err)?,
                         }
@@ -295,7 +301,9 @@ impl LogWriter {
             })
             .map_err(err)?;
         }
-        let (spare_tx, spare) = channel();
+        // Bounded: at most as many as can be in flight come back; beyond that (a caller
+        // that never takes them) the writer thread drops them.
+        let (spare_tx, spare) = sync_channel(SPARE_SAMPLES);
         Ok(Self {
             worker: Some(Worker::spawn(w, partial.clone(), channels, spare_tx)?),
             batch: Vec::new(),
