@@ -135,19 +135,19 @@ pub fn project_detailed(
         apply_correction(model, data, q.as_mut_slice());
         normalize_positions(model, q.as_mut_slice());
         data.q = q;
-        moved = true;
-    }
-    // Velocities: one linear correction (exact up to the stale factor), then the
-    // normalization rate.
-    if moved {
+        // The velocities as found, normalized at the corrected positions (the position
+        // correction does not read them): the next evaluation then checks both levels,
+        // and the velocity stage below starts from it without evaluating again.
         let mut qd = std::mem::take(&mut data.qdot);
         qd.copy_from(&data.qdot_saved);
         normalize_velocities(model, data.q.as_slice(), qd.as_mut_slice());
         data.qdot = qd;
+        moved = true;
     }
-    // Whether data.markers/joints lag behind the state (skips a redundant evaluation when
-    // the velocities already satisfied the constraints).
-    let mut stale = moved;
+    // Velocities: one linear correction (exact up to the stale factor), then the
+    // normalization rate. Whether data.markers/joints lag behind the state: not after the
+    // position stage, whose last evaluation was at the final positions and velocities.
+    let mut stale = false;
     let mut velocity = f64::NAN;
     let mut corrected = moved;
     if data.factor_valid && model.n_c > 0 {
