@@ -105,6 +105,8 @@ impl BodyDynamics for RigidBody {
         qdot: &[f64],
         out: &mut MarkerState,
     ) {
+        // Every Jacobian column is written below (no zero-fill first): the block is 3 x 7.
+        debug_assert_eq!(out.jac_pos.ncols(), 7);
         let th = th_of(q);
         let thd = th_of(qdot);
         let a = rotation_matrix(&th);

@@ -147,6 +147,9 @@ impl FlexibleBody {
         axes: bool,
     ) {
         let nm = self.n_modes();
+        // Every Jacobian column is written below (no zero-fill first): the blocks must be
+        // the body's size.
+        debug_assert_eq!(out.jac_pos.ncols(), P0 + nm);
         let (p, pd) = (&q[P0..P0 + nm], &qd[P0..P0 + nm]);
         let th = th_of(q);
         let thd = th_of(qd);
