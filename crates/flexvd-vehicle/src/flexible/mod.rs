@@ -160,8 +160,8 @@ impl FlexibleBody {
     /// without the `W_a` sums of `U` (~n_m^2 3 x 3 terms).
     fn first_moment(&self, p: &[f64]) -> Vector3<f64> {
         let mut st = self.s0;
-        for a in 0..self.n_modes() {
-            st += self.s[a] * p[a];
+        for (sa, pa) in self.s.iter().zip(&p[..self.n_modes()]) {
+            st += sa * *pa;
         }
         st
     }
