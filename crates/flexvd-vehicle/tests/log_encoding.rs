@@ -1,8 +1,9 @@
-//! The log's per-sample messages are encoded by typed serialization
-//! (`flexvd_vehicle::log::SampleEncoder`); they must be the very bytes the former
-//! `serde_json::Value` trees (`json!`, kept below as the reference) gave, for every sample
-//! of the paper run (with two seat points) and for non-finite and signed-zero values, so that readers (the log
-//! reader, vpost, Foxglove's JSON schemas) see exactly what they saw before.
+//! The log's per-sample messages are written by hand (`flexvd_vehicle::log::SampleRecord`,
+//! through `SampleEncoder`, with serde_json's own number formatters); they must be the very
+//! bytes the former `serde_json::Value` trees (`json!`, kept below as the reference) gave,
+//! for every sample of the paper run (with two seat points) and for non-finite,
+//! signed-zero, subnormal and extreme values, so that readers (the log reader, vpost,
+//! Foxglove's JSON schemas) see exactly what they saw before.
 
 mod common;
 use flexvd_files::log::Channel;
@@ -98,7 +99,7 @@ fn check(enc: &mut SampleEncoder, v: &Vehicle, s: &Sample, sig: &Signals) {
 }
 
 #[test]
-fn typed_encoding_gives_the_former_json_bytes() {
+fn the_hand_written_encoding_gives_the_former_json_bytes() {
     let modes = common::modes(4);
     let mut d = common::paper(true);
     // Two chassis points, so that /chassis_points carries objects too.
