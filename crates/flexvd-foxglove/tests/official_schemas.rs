@@ -90,7 +90,11 @@ fn schema_records_declare_the_official_fields() {
     let f = fixture();
     let mut seen = BTreeSet::new();
     for m in messages(&f.scene_path) {
-        if m.encoding != "protobuf" || !seen.insert(m.schema.clone()) {
+        // The scene's channels (the log's own are protobuf too, of `flexvd.*` schemas).
+        if m.encoding != "protobuf"
+            || !m.schema.starts_with("foxglove.")
+            || !seen.insert(m.schema.clone())
+        {
             continue;
         }
         assert_eq!(m.schema_encoding, "protobuf", "{}", m.topic);
@@ -132,7 +136,7 @@ fn every_scene_message_decodes_under_the_official_schema() {
     let mut problems = vec![];
     for m in messages(&f.scene_path)
         .iter()
-        .filter(|m| m.encoding == "protobuf")
+        .filter(|m| m.encoding == "protobuf" && m.schema.starts_with("foxglove."))
     {
         *per_topic.entry(m.topic.clone()).or_default() += 1;
         let desc = pool.get_message_by_name(&m.schema).unwrap();

@@ -131,7 +131,7 @@ fn copy_keeps_every_record_of_the_log_and_shifts_its_times_by_the_epoch() {
     let input = messages(&f.log_path);
     let copied: Vec<_> = messages(&f.scene_path)
         .into_iter()
-        .filter(|m| m.encoding == "json")
+        .filter(|m| !m.schema.starts_with("foxglove."))
         .collect();
     assert_eq!(input.len(), copied.len());
     assert_eq!(f.summary.copied_messages, input.len());
@@ -231,7 +231,7 @@ fn a_killed_run_s_log_converts_up_to_its_last_complete_sample() {
     assert!(all.iter().all(|m| m.topic != "/scene/chassis_magnified"));
 }
 
-/// The JSON channels (copied from the log) against their own schemas, by the Python
+/// The JSON channels (of the run logged with `--log-encoding json`) against their own schemas, by the Python
 /// `jsonschema` package (.ci/run installs it with `mcap`); skipped with a message where
 /// Python lacks them.
 #[test]
@@ -248,9 +248,10 @@ fn json_channels_validate_against_their_fully_typed_schemas() {
             return;
         }
     }
+    // The JSON-encoded log (the scene copies the default protobuf log's channels).
     let out = std::process::Command::new("python3")
         .arg(&script)
-        .arg(&f.scene_path)
+        .arg(&f.json_log_path)
         .output()
         .unwrap();
     let text = String::from_utf8_lossy(&out.stdout);

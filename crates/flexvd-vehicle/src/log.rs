@@ -5,6 +5,7 @@
 
 use crate::signals::Signals;
 use crate::vehicle::Vehicle;
+use flexvd_files::log::proto::Proto;
 use flexvd_files::log::{Channel, DeferredSample, LogError, LogWriter, Messages};
 use flexvd_files::road_profile::{self, RoadProfile, TrackProfile};
 use flexvd_mbd::Sample;
@@ -13,7 +14,9 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-pub use flexvd_files::log::{FLUSH_EVERY, LogContents, RunStatus, partial_path, read_log};
+pub use flexvd_files::log::{
+    FLUSH_EVERY, LogContents, LogEncoding, RunStatus, partial_path, read_log,
+};
 
 /// The run's metadata records that do not come from the vehicle itself.
 #[derive(Debug, Clone, Default)]
@@ -25,6 +28,8 @@ pub struct LogMetadata {
     pub modes_content_hash: String,
     pub versions: BTreeMap<String, String>,
     pub extra_settings: BTreeMap<String, String>,
+    /// The channels' message encoding (default protobuf).
+    pub encoding: LogEncoding,
 }
 
 /// A vehicle run's log (written as `NAME.partial` until it completes; see
@@ -38,17 +43,19 @@ pub struct McapLog {
 
 impl McapLog {
     pub fn create(path: &Path, vehicle: &Vehicle, meta: &LogMetadata) -> Result<Self, LogError> {
-        let writer = LogWriter::create(
+        let mut writer = LogWriter::create_with_encoding(
             path,
             &format!("flexvd-vehicle {}", env!("CARGO_PKG_VERSION")),
             &metadata(vehicle, meta),
+            meta.encoding,
         )?;
-        let mut writer = writer;
-        writer.put(
-            Channel::RoadProfile,
-            0.0,
-            &road_profile(vehicle).to_message(),
-        )?;
+        let profile = road_profile(vehicle);
+        match meta.encoding {
+            LogEncoding::Json => writer.put(Channel::RoadProfile, 0.0, &profile.to_message())?,
+            LogEncoding::Protobuf => {
+                writer.put_message(Channel::RoadProfile, 0.0, &road_profile_proto(&profile))?
+            }
+        }
         Ok(Self {
             writer,
             names: None,
@@ -72,6 +79,7 @@ impl McapLog {
             .spare_sample::<SampleRecord>()
             .unwrap_or_default();
         record.fill(names, v, s, sig);
+        record.encoding = self.writer.encoding();
         self.writer.put_sample(record);
         self.writer.end_sample()
     }
@@ -146,6 +154,8 @@ pub struct SampleRecord {
     /// The chassis' coordinates in `q`.
     chassis: std::ops::Range<usize>,
     sig: Signals,
+    /// Which encoding the writer thread uses ([`DeferredSample::encode`]).
+    encoding: LogEncoding,
 }
 
 impl SampleRecord {
@@ -376,10 +386,143 @@ impl Json<'_> {
     }
 }
 
+impl SampleRecord {
+    /// Appends the sample's messages in the protobuf encoding (`proto/flexvd.proto` of
+    /// flexvd-files; the field numbers are its), one per data channel in
+    /// [`SAMPLE_CHANNELS`] order. vdyn's `tests/cli.rs` (`both_log_encodings_...`) reads a
+    /// run logged both ways and compares every value, by the crate's reader and by the
+    /// Python readers.
+    pub fn encode_proto_into(&self, out: &mut Messages) {
+        let t = self.t;
+        let sig = &self.sig;
+        let names = &*self.names;
+        let q = &self.q[self.chassis.clone()];
+        let qd = &self.qdot[self.chassis.clone()];
+        let e = &sig.energy;
+        let put = |out: &mut Messages, ch, body: &dyn Fn(&mut Proto<'_>)| {
+            let _ = out.push_with(ch, t, |b| {
+                body(&mut Proto(b));
+                Ok::<(), ()>(())
+            });
+        };
+        // flexvd.State
+        put(out, Channel::State, &|p| {
+            p.double(1, t);
+            p.doubles(2, &self.q);
+            p.doubles(3, &self.qdot);
+            p.doubles(4, &self.lambda);
+        });
+        // flexvd.Chassis
+        put(out, Channel::Chassis, &|p| {
+            p.double(1, t);
+            p.doubles(2, &sig.chassis_com);
+            p.doubles(3, &q[..3]);
+            p.doubles(4, &q[3..7]);
+            p.doubles(5, &q[7..]);
+            p.doubles(6, &qd[7..]);
+            p.double(7, sig.ab_deflection);
+        });
+        // flexvd.Forces
+        put(out, Channel::Forces, &|p| {
+            p.double(1, t);
+            for (name, s) in names.springs.iter().zip(&sig.springs) {
+                p.message(2, |m| {
+                    m.string(1, name);
+                    m.double(2, s.tension);
+                    m.double(3, s.length);
+                    m.double(4, s.rate);
+                });
+            }
+            for (name, s) in names.tires.iter().zip(&sig.tires) {
+                p.message(3, |m| {
+                    m.string(1, name);
+                    m.double(2, s.force);
+                    m.double(3, s.penetration);
+                    m.double(4, s.road_height);
+                    m.doubles(5, &s.centre);
+                });
+            }
+        });
+        // flexvd.Energy
+        put(out, Channel::Energy, &|p| {
+            p.double(1, t);
+            p.double(2, e.kinetic);
+            p.double(3, e.gravity);
+            p.double(4, e.springs);
+            p.double(5, e.tires);
+            p.double(6, e.strain);
+            p.double(7, e.total);
+            p.double(8, e.dissipation_rate);
+        });
+        // flexvd.Diagnostics
+        put(out, Channel::Diagnostics, &|p| {
+            p.double(1, t);
+            p.double(2, sig.position_residual);
+            p.double(3, sig.velocity_residual);
+            p.double(4, sig.normalization_residual);
+            p.double(5, sig.step_size);
+            p.uint(6, sig.order as u64);
+        });
+        // flexvd.ChassisPoints
+        put(out, Channel::ChassisPoints, &|p| {
+            p.double(1, t);
+            for ((name, node), m) in names.points.iter().zip(&sig.chassis_points) {
+                p.message(2, |pm| {
+                    pm.string(1, name);
+                    pm.uint(2, *node as u64);
+                    pm.doubles(3, &m.position);
+                    pm.doubles(4, &m.velocity);
+                    pm.doubles(5, &m.acceleration);
+                    pm.doubles(6, &m.velocity_body);
+                    pm.doubles(7, &m.acceleration_body);
+                });
+            }
+        });
+        // flexvd.ChassisLoads
+        put(out, Channel::ChassisLoads, &|p| {
+            p.double(1, t);
+            for l in &sig.chassis_loads {
+                p.message(2, |m| {
+                    m.string(1, &l.name);
+                    m.uint(2, l.node as u64);
+                    m.doubles(3, &l.force);
+                    m.doubles(4, &l.moment);
+                });
+            }
+        });
+    }
+}
+
 impl DeferredSample for SampleRecord {
     fn encode(&self, out: &mut Messages) -> Result<(), String> {
-        self.encode_into(out).map_err(|e| e.to_string())
+        match self.encoding {
+            LogEncoding::Json => self.encode_into(out).map_err(|e| e.to_string()),
+            LogEncoding::Protobuf => {
+                self.encode_proto_into(out);
+                Ok(())
+            }
+        }
     }
+}
+
+/// The `/road_profile` message in the protobuf encoding (`flexvd.RoadProfile`).
+pub fn road_profile_proto(profile: &RoadProfile) -> Vec<u8> {
+    let mut b = Vec::new();
+    let p = &mut Proto(&mut b);
+    p.double(1, 0.0);
+    p.uint(2, road_profile::VERSION as u64);
+    for tr in &profile.tracks {
+        p.message(3, |m| {
+            for w in &tr.wheels {
+                m.string(1, w);
+            }
+            m.double(2, tr.z);
+            m.double(3, tr.x_start);
+            m.double(4, tr.dx);
+            m.doubles(5, &tr.heights);
+        });
+    }
+    b
 }
 
 /// `dst` becomes a copy of `src`, in `dst`'s buffer.
@@ -405,7 +548,16 @@ impl SampleEncoder {
         self.record.encode_into(&mut self.messages)
     }
 
-    /// The messages of the latest [`Self::encode`], channel by channel (JSON bytes).
+    /// [`Self::encode`] in the protobuf encoding.
+    pub fn encode_proto(&mut self, v: &Vehicle, s: &Sample, sig: &Signals) {
+        let names = Arc::new(SampleNames::new(v, s.model));
+        self.record.fill(&names, v, s, sig);
+        self.messages.clear();
+        self.record.encode_proto_into(&mut self.messages)
+    }
+
+    /// The messages of the latest [`Self::encode`] or [`Self::encode_proto`], channel by
+    /// channel.
     pub fn messages(&self) -> impl Iterator<Item = (Channel, &[u8])> {
         self.messages.iter().map(|(c, _, b)| (c, b))
     }

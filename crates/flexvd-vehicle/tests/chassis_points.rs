@@ -252,8 +252,7 @@ fn logged_accelerations_match_differences_of_logged_velocities() {
         vehicle_text: String::new(),
         modes_path: "memory".into(),
         modes_content_hash: modes.content_hash(),
-        versions: Default::default(),
-        extra_settings: Default::default(),
+        ..Default::default()
     };
     let mut log = McapLog::create(&path, &v, &meta).unwrap();
     let (_, err) = run(&v, &mut solver, &RunOptions::from_vehicle(&v), |s, sig| {

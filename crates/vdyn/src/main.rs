@@ -12,7 +12,7 @@ use flexvd_mbd::description::ModelError;
 use flexvd_mbd::settings::Method;
 use flexvd_mbd::{ConstraintSolver, Control, Solver};
 use flexvd_vehicle::flexible::MaterialDamping;
-use flexvd_vehicle::log::{LogMetadata, McapLog, RunStatus, partial_path};
+use flexvd_vehicle::log::{LogEncoding, LogMetadata, McapLog, RunStatus, partial_path};
 use flexvd_vehicle::run::{RunOptions, run};
 use flexvd_vehicle::vehicle::{self, ChassisModel};
 use std::path::PathBuf;
@@ -92,6 +92,18 @@ struct Cli {
     /// `settings.constraint_solve`.
     #[arg(long)]
     schur: bool,
+    /// The log's message encoding: protobuf (the schemas in the file, `proto/flexvd.proto`;
+    /// a third of the bytes, faster) or json (text, e.g. for `mcap cat`). Both are read
+    /// by vpost, Foxglove and the Python `mcap` readers (docs/mcap-channels.md).
+    #[arg(long, value_enum, default_value_t = Encoding::Protobuf)]
+    log_encoding: Encoding,
+}
+
+/// `--log-encoding`.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum Encoding {
+    Protobuf,
+    Json,
 }
 
 fn main() {
@@ -258,6 +270,10 @@ fn real_main() -> Result<i32> {
         modes_content_hash: modes.content_hash(),
         versions,
         extra_settings: Default::default(),
+        encoding: match cli.log_encoding {
+            Encoding::Protobuf => LogEncoding::Protobuf,
+            Encoding::Json => LogEncoding::Json,
+        },
     };
     if cli.schur {
         veh.model.constraint_solver = ConstraintSolver::Schur;

@@ -75,6 +75,68 @@ fn a_run_logs_every_channel_and_reads_back() {
     }
 }
 
+/// `--log-encoding protobuf` (the default) and `json` log the same values: the crate's
+/// reader gives equal messages for every channel (both exact: protobuf carries the bits,
+/// and the JSON's shortest round-trip text parses back to them), and the independent
+/// Python readers (`mcap` with `mcap-protobuf-support`, building the types from the
+/// descriptors in the file) agree bit for bit with the JSON log (`protobuf_log.py`).
+/// The protobuf file is the smaller: measured 0.77 of the JSON one's size on the paper
+/// run; asserted below 0.9 (doubles as 8 bytes instead of ~19 characters, less to
+/// compress).
+#[test]
+fn both_log_encodings_carry_the_same_values() {
+    let dir = tempfile::tempdir().unwrap();
+    write_modes(dir.path());
+    for (enc, name) in [("protobuf", "pb.mcap"), ("json", "js.mcap")] {
+        let out = vdyn(
+            dir.path(),
+            &["--quiet", "--t-end", "1", "--log-encoding", enc, "-o", name],
+        );
+        assert!(out.status.success());
+    }
+    let (pb_path, js_path) = (dir.path().join("pb.mcap"), dir.path().join("js.mcap"));
+    let pb = flexvd_vehicle::log::read_log(&pb_path).unwrap();
+    let js = flexvd_vehicle::log::read_log(&js_path).unwrap();
+    assert_eq!(pb.messages.len(), 9);
+    assert_eq!(pb.messages, js.messages);
+    let size = |p: &Path| std::fs::metadata(p).unwrap().len() as f64;
+    let ratio = size(&pb_path) / size(&js_path);
+    eprintln!("protobuf / JSON file size: {ratio:.3}");
+    assert!(ratio < 0.9, "{ratio}");
+    // An unknown encoding is refused (by clap), naming the choices.
+    let out = vdyn(dir.path(), &["--quiet", "--log-encoding", "cbor"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("protobuf"));
+
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/protobuf_log.py");
+    let probe = Command::new("python3")
+        .args(["-c", "import mcap, mcap_protobuf"])
+        .output();
+    if !probe.as_ref().is_ok_and(|o| o.status.success()) {
+        let required = std::env::var("FLEXVD_REQUIRE_PY_READERS").is_ok_and(|v| v == "1");
+        assert!(
+            !required,
+            "python3 with mcap and mcap-protobuf-support is required: {probe:?}"
+        );
+        eprintln!("skipped the Python check: mcap-protobuf-support not installed ({probe:?})");
+        return;
+    }
+    let out = Command::new("python3")
+        .arg(&script)
+        .arg(&pb_path)
+        .arg(&js_path)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    eprintln!("{text}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(out.status.success(), "{text}");
+    // 1 s at 200 Hz: 201 samples of 7 channels, the road profile and the status.
+    assert!(
+        text.contains("1409 messages on 9 channels, 0 differences"),
+        "{text}"
+    );
+}
+
 /// `--schur` (the Schur complement of all joint equations instead of the tree
 /// elimination) is recorded in the log's settings, and its run agrees with the default's
 /// to within the integrator's error (the solves differ by round-off, and with it, now

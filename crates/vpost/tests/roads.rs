@@ -45,7 +45,7 @@ fn iso8608_road_is_logged_and_drawn() {
 
     // The record is the road function (flexvd-vehicle's, from the fixture) at its sample
     // points: the same f64 expression for X, the same code for the height, so equal to
-    // the last bits the JSON parser keeps (below).
+    // the last bit (below).
     let desc = flexvd_vehicle::vehicle::load_file(&fixture).unwrap();
     let road = Road {
         ground_height: desc.road.ground_height,
@@ -82,13 +82,12 @@ fn iso8608_road_is_logged_and_drawn() {
         for (i, &h) in t.heights.iter().enumerate() {
             let e = (h - road.height(t.x(i), t.z).h).abs();
             worst = worst.max(e);
-            // vdyn writes the shortest decimal that reads back exactly, but serde_json's
-            // default float parser (no `float_roundtrip`) may miss the last bit of the
-            // logged x_start, dx and heights: 1 ulp of X moves h by slope x 4e-15 m, of h
-            // by 1e-18 m. 1e-13 m is that with margin, and 10 orders of magnitude below a
-            // shift by one 2 cm sample (~1e-3 m on class C) or another track (~1e-2 m).
+            // Exactly: the log carries the written bits of x_start, dx and the heights
+            // (protobuf doubles; a JSON log's shortest round-trip text parses back to
+            // them too, serde_json's `float_roundtrip`), and X and h are the same f64
+            // expressions here as in vdyn.
             assert!(
-                e <= 1e-13,
+                e == 0.0,
                 "track z {} sample {i}: {h} vs the road's, {e:e} apart",
                 t.z
             );
@@ -344,9 +343,9 @@ z_max = 0.37
     };
     for t in &profile.tracks {
         for (i, &h) in t.heights.iter().enumerate() {
-            // As in the ISO test: the JSON parser's last bit (measured 3.5e-18 m there).
+            // Exactly, as in the ISO test.
             let e = (h - road.height(t.x(i), t.z).h).abs();
-            assert!(e <= 1e-13, "track z {} sample {i}: {e:e}", t.z);
+            assert!(e == 0.0, "track z {} sample {i}: {e:e}", t.z);
         }
     }
     let peak = |wheel: &str| {

@@ -6,6 +6,7 @@
 
 pub mod channels;
 pub mod error;
+pub mod proto;
 pub mod reader;
 pub mod writer;
 
@@ -15,4 +16,4 @@ pub use channels::{
 };
 pub use error::LogError;
 pub use reader::{LogContents, ReadLimits, read_log, read_log_bytes};
-pub use writer::{DeferredSample, FLUSH_EVERY, LogWriter, Messages, partial_path};
+pub use writer::{DeferredSample, FLUSH_EVERY, LogEncoding, LogWriter, Messages, partial_path};

@@ -15,8 +15,10 @@
 //! crate's sans-I/O `LinearReader`, which does the CRCs, decompression and parsing.
 
 use super::error::LogError;
+use super::proto;
 use mcap::records::Record;
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
+use prost_reflect::{DescriptorPool, DynamicMessage, MessageDescriptor, ReflectMessage};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::io::Read;
@@ -44,7 +46,8 @@ impl Default for ReadLimits {
 
 #[derive(Debug, Default)]
 pub struct LogContents {
-    /// Every message, JSON-decoded, by topic, in file order.
+    /// Every message of the run's channels, decoded (JSON or protobuf, as the channel's
+    /// encoding is) into the JSON encoding's values, by topic, in file order.
     pub messages: BTreeMap<String, Vec<Value>>,
     pub metadata: BTreeMap<String, BTreeMap<String, String>>,
     /// The file ends before its footer (a killed run): what precedes was verified and read.
@@ -94,7 +97,11 @@ fn read_full(path: &Path, r: &mut impl Read, buf: &mut [u8]) -> Result<usize, Lo
 
 struct State<'p> {
     path: &'p Path,
-    channels: BTreeMap<u16, String>,
+    /// The run's channels: topic, and the message type of a protobuf one (`None`: JSON).
+    channels: BTreeMap<u16, (String, Option<MessageDescriptor>)>,
+    /// The message types of the protobuf schemas of the run (`flexvd.*`), from the
+    /// descriptors the schema records hold; other schemas are not kept.
+    schemas: BTreeMap<u16, MessageDescriptor>,
     /// Channels of another encoding (not the run's data): their messages are skipped.
     skipped: std::collections::BTreeSet<u16>,
     out: LogContents,
@@ -142,26 +149,68 @@ impl State<'_> {
 
     fn record(&mut self, rec: Record<'_>, offset: u64) -> Result<(), LogError> {
         match rec {
-            // Only the JSON channels are the run's data; other channels (a Foxglove scene
-            // added by vpost --foxglove, protobuf) are skipped, not decoded.
-            Record::Channel(c) if c.message_encoding != "json" => {
-                self.skipped.insert(c.id);
+            // The run's protobuf schemas: their message types, from the file's own
+            // descriptors (so a log decodes with the schemas it was written with).
+            Record::Schema { header, data }
+                if header.encoding == proto::SCHEMA_ENCODING
+                    && header.name.starts_with(RUN_SCHEMA_PREFIX) =>
+            {
+                let pool = DescriptorPool::decode(&*data).map_err(|e| {
+                    self.corrupt(
+                        offset,
+                        format!("schema {}: not a protobuf descriptor set: {e}", header.name),
+                    )
+                })?;
+                let Some(m) = pool.get_message_by_name(&header.name) else {
+                    return Err(self.corrupt(
+                        offset,
+                        format!(
+                            "schema {}: its descriptor set has no message of that name",
+                            header.name
+                        ),
+                    ));
+                };
+                self.schemas.insert(header.id, m);
             }
+            // The run's data are its JSON channels and its protobuf channels of a
+            // `flexvd.*` schema; other channels (a Foxglove scene added by vpost
+            // --foxglove, protobuf of `foxglove.*` schemas) are skipped, not decoded.
+            Record::Channel(c) if c.message_encoding == "json" => {
+                self.channels.insert(c.id, (c.topic, None));
+            }
+            Record::Channel(c) => match self.schemas.get(&c.schema_id) {
+                Some(m) if c.message_encoding == proto::MESSAGE_ENCODING => {
+                    let m = m.clone();
+                    self.channels.insert(c.id, (c.topic, Some(m)));
+                }
+                _ => {
+                    self.skipped.insert(c.id);
+                }
+            },
             Record::Message { header, .. } if self.skipped.contains(&header.channel_id) => {}
-            Record::Channel(c) => {
-                self.channels.insert(c.id, c.topic);
-            }
             Record::Message { header, data } => {
-                let Some(topic) = self.channels.get(&header.channel_id) else {
+                let Some((topic, kind)) = self.channels.get(&header.channel_id) else {
                     return Err(self.corrupt(
                         offset,
                         format!("message on unknown channel {}", header.channel_id),
                     ));
                 };
-                let v: Value = serde_json::from_slice(&data).map_err(|e| {
-                    self.corrupt(offset, format!("message on {topic} is not JSON: {e}"))
-                })?;
-                self.out.messages.entry(topic.clone()).or_default().push(v);
+                let v: Value = match kind {
+                    None => serde_json::from_slice(&data).map_err(|e| {
+                        self.corrupt(offset, format!("message on {topic} is not JSON: {e}"))
+                    })?,
+                    Some(m) => {
+                        let msg = DynamicMessage::decode(m.clone(), &*data).map_err(|e| {
+                            self.corrupt(
+                                offset,
+                                format!("message on {topic} is not a {}: {e}", m.full_name()),
+                            )
+                        })?;
+                        message_value(&msg)
+                    }
+                };
+                let topic = topic.clone();
+                self.out.messages.entry(topic).or_default().push(v);
             }
             Record::Metadata(m) => {
                 self.out.metadata.insert(m.name, m.metadata);
@@ -169,6 +218,56 @@ impl State<'_> {
             _ => {}
         }
         Ok(())
+    }
+}
+
+/// The schema names of the run's own messages (`proto/flexvd.proto`'s package).
+const RUN_SCHEMA_PREFIX: &str = "flexvd.";
+
+/// A protobuf message as the JSON encoding's value: every field of its type by name
+/// (absent ones at their defaults, as vdyn writes every field), `f64` numbers (`null`
+/// for a non-finite one, as JSON has it), unsigned integers, strings, arrays, objects.
+/// So readers see the same values from either encoding; the protobuf's are the written
+/// bits, the JSON's the nearest its parser finds.
+fn message_value(m: &DynamicMessage) -> Value {
+    let mut out = serde_json::Map::new();
+    for f in m.descriptor().fields() {
+        out.insert(f.name().to_owned(), field_value(&m.get_field(&f)));
+    }
+    Value::Object(out)
+}
+
+fn field_value(v: &prost_reflect::Value) -> Value {
+    use prost_reflect::Value as P;
+    match v {
+        P::F64(x) => serde_json::Number::from_f64(*x).map_or(Value::Null, Value::Number),
+        P::F32(x) => serde_json::Number::from_f64(f64::from(*x)).map_or(Value::Null, Value::Number),
+        P::U64(x) => Value::from(*x),
+        P::U32(x) => Value::from(*x),
+        P::I64(x) => Value::from(*x),
+        P::I32(x) | P::EnumNumber(x) => Value::from(*x),
+        P::Bool(x) => Value::Bool(*x),
+        P::String(x) => Value::String(x.clone()),
+        P::Bytes(x) => Value::Array(x.iter().map(|b| Value::from(*b)).collect()),
+        P::List(l) => Value::Array(l.iter().map(field_value).collect()),
+        P::Message(m) => message_value(m),
+        P::Map(m) => Value::Object(
+            m.iter()
+                .map(|(k, v)| (map_key(k), field_value(v)))
+                .collect(),
+        ),
+    }
+}
+
+fn map_key(k: &prost_reflect::MapKey) -> String {
+    use prost_reflect::MapKey as K;
+    match k {
+        K::Bool(b) => b.to_string(),
+        K::I32(x) => x.to_string(),
+        K::I64(x) => x.to_string(),
+        K::U32(x) => x.to_string(),
+        K::U64(x) => x.to_string(),
+        K::String(s) => s.clone(),
     }
 }
 
@@ -228,6 +327,7 @@ fn read_from(path: &Path, mut r: impl Read, limits: ReadLimits) -> Result<LogCon
     let mut st = State {
         path,
         channels: BTreeMap::new(),
+        schemas: BTreeMap::new(),
         skipped: Default::default(),
         out: LogContents::default(),
     };

@@ -27,6 +27,7 @@
 
 use super::channels::{CHANNELS, Channel, RunStatus};
 use super::error::LogError;
+use super::proto;
 use mcap::records::{MessageHeader, Metadata};
 use serde::Serialize;
 use serde_json::json;
@@ -232,6 +233,28 @@ pub struct LogWriter {
     since_flush: usize,
     /// Samples since the last hand-over to the writer thread.
     since_hand_over: usize,
+    encoding: LogEncoding,
+}
+
+/// The channels' message encoding (docs/mcap-channels.md, "Encodings").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LogEncoding {
+    /// Compact JSON, the channels' schemas JSON Schema: readable as text (`mcap cat`).
+    Json,
+    /// Protobuf (`proto/flexvd.proto`): a third of the JSON's bytes, cheaper to write and
+    /// to compress, lossless for every `f64`. vdyn's default.
+    #[default]
+    Protobuf,
+}
+
+impl LogEncoding {
+    /// The name in messages and on the command line ("json", "protobuf").
+    pub fn name(self) -> &'static str {
+        match self {
+            LogEncoding::Json => "json",
+            LogEncoding::Protobuf => "protobuf",
+        }
+    }
 }
 
 impl LogWriter {
@@ -241,6 +264,18 @@ impl LogWriter {
         path: &Path,
         library: &str,
         metadata: &[(&str, BTreeMap<String, String>)],
+    ) -> Result<Self, LogError> {
+        Self::create_with_encoding(path, library, metadata, LogEncoding::Json)
+    }
+
+    /// [`LogWriter::create`] with the channels' message encoding `encoding`: every channel
+    /// gets it, with its schema in that encoding (the JSON Schema, or the message of
+    /// [`super::proto::DESCRIPTOR_SET`]).
+    pub fn create_with_encoding(
+        path: &Path,
+        library: &str,
+        metadata: &[(&str, BTreeMap<String, String>)],
+        encoding: LogEncoding,
     ) -> Result<Self, LogError> {
         let partial = partial_path(path);
         let io = |action: &str, p: &Path| {
@@ -286,12 +321,23 @@ impl LogWriter {
             .map_err(err)?;
         let mut channels = [0u16; CHANNELS.len()];
         for (k, ch) in CHANNELS.into_iter().enumerate() {
-            let schema = serde_json::to_vec(&ch.schema()).expect("a JSON value serializes");
+            let (schema, schema_encoding, message_encoding) = match encoding {
+                LogEncoding::Json => (
+                    serde_json::to_vec(&ch.schema()).expect("a JSON value serializes"),
+                    "jsonschema",
+                    "json",
+                ),
+                LogEncoding::Protobuf => (
+                    proto::DESCRIPTOR_SET.to_vec(),
+                    proto::SCHEMA_ENCODING,
+                    proto::MESSAGE_ENCODING,
+                ),
+            };
             let sid = w
-                .add_schema(ch.schema_name(), "jsonschema", &schema)
+                .add_schema(ch.schema_name(), schema_encoding, &schema)
                 .map_err(err)?;
             channels[k] = w
-                .add_channel(sid, ch.topic(), "json", &BTreeMap::new())
+                .add_channel(sid, ch.topic(), message_encoding, &BTreeMap::new())
                 .map_err(err)?;
         }
         for (name, map) in metadata {
@@ -314,7 +360,13 @@ impl LogWriter {
             spare,
             since_flush: 0,
             since_hand_over: 0,
+            encoding,
         })
+    }
+
+    /// The channels' message encoding.
+    pub fn encoding(&self) -> LogEncoding {
+        self.encoding
     }
 
     /// The file being written (`NAME.partial`).
@@ -322,23 +374,42 @@ impl LogWriter {
         &self.partial
     }
 
-    /// Writes one message on `channel` at simulated time `t` [s].
+    /// Writes one message on `channel` at simulated time `t` [s], serialized as JSON: for
+    /// a log of [`LogEncoding::Json`] only (an encoding error otherwise; a protobuf log
+    /// takes its messages encoded, [`LogWriter::put_encoded`]).
     pub fn put(&mut self, channel: Channel, t: f64, msg: &impl Serialize) -> Result<(), LogError> {
+        if self.encoding != LogEncoding::Json {
+            return Err(LogError::Encode {
+                path: self.partial.clone(),
+                message: format!(
+                    "a {} message given as JSON to a log of {} messages",
+                    channel.topic(),
+                    self.encoding.name()
+                ),
+            });
+        }
         let data = serde_json::to_vec(msg).map_err(|e| LogError::Encode {
             path: self.partial.clone(),
             message: e.to_string(),
         })?;
+        self.put_whole(channel, t, &data)
+    }
+
+    /// A message that is complete by itself outside a sample (the road profile, the
+    /// status), or one of a sample's.
+    fn put_whole(&mut self, channel: Channel, t: f64, data: &[u8]) -> Result<(), LogError> {
         // Outside a sample (the road profile, the status) a message is complete by itself.
         let in_sample = self.batch.len() > self.complete;
-        self.put_encoded(channel, t, &data)?;
+        self.put_encoded(channel, t, data)?;
         if !in_sample {
             self.complete = self.batch.len();
         }
         Ok(())
     }
 
-    /// Writes one message already encoded as the channel's JSON (`data`, the bytes of one
-    /// object of its schema) on `channel` at simulated time `t` [s].
+    /// Writes one message already encoded in the log's encoding (`data`: the bytes of one
+    /// JSON object or protobuf message of the channel's schema) on `channel` at simulated
+    /// time `t` [s]. Outside a sample, [`LogWriter::put_message`] is the one to use.
     pub fn put_encoded(&mut self, channel: Channel, t: f64, data: &[u8]) -> Result<(), LogError> {
         self.batch.push(Job::Message {
             channel,
@@ -346,6 +417,12 @@ impl LogWriter {
             data: data.to_vec(),
         });
         Ok(())
+    }
+
+    /// Writes one message already encoded in the log's encoding that is complete by
+    /// itself, outside the output samples (the road profile).
+    pub fn put_message(&mut self, channel: Channel, t: f64, data: &[u8]) -> Result<(), LogError> {
+        self.put_whole(channel, t, data)
     }
 
     /// Hands over one sample's messages to be encoded on the writer thread (in their
@@ -409,11 +486,21 @@ impl LogWriter {
     /// Writes the final status and the summary section, syncs the file, and (for a
     /// completed run only) renames `NAME.partial` to `NAME`. Returns where the log is.
     pub fn finish(mut self, t: f64, status: RunStatus, message: &str) -> Result<PathBuf, LogError> {
-        self.put(
-            Channel::Status,
-            t,
-            &json!({"t": t, "status": status.as_str(), "message": message}),
-        )?;
+        match self.encoding {
+            LogEncoding::Json => self.put(
+                Channel::Status,
+                t,
+                &json!({"t": t, "status": status.as_str(), "message": message}),
+            )?,
+            LogEncoding::Protobuf => {
+                let mut data = Vec::new();
+                let p = &mut proto::Proto(&mut data);
+                p.double(1, t);
+                p.string(2, status.as_str());
+                p.string(3, message);
+                self.put_whole(Channel::Status, t, &data)?;
+            }
+        }
         self.hand_over()?;
         let worker = self.worker.take().ok_or_else(|| self.stopped())?;
         let mut w = worker.join(&self.partial)?;

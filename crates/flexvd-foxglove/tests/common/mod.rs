@@ -8,7 +8,7 @@ use flexvd_foxglove::{Epoch, SceneOptions, SceneSummary, write_scene_log};
 use flexvd_mbd::{Control, Solver};
 use flexvd_post::run_log::RunLog;
 use flexvd_post::scene::{FrameModel, check_pair};
-use flexvd_vehicle::log::{LogMetadata, McapLog, RunStatus};
+use flexvd_vehicle::log::{LogEncoding, LogMetadata, McapLog, RunStatus};
 use flexvd_vehicle::run::{RunOptions, run};
 use flexvd_vehicle::vehicle::{self, ChassisModel};
 use std::path::PathBuf;
@@ -21,7 +21,10 @@ pub const MAGNIFICATION: f64 = 50.0;
 
 pub struct Fixture {
     pub dir: PathBuf,
+    /// The run's log (vdyn's default encoding, protobuf).
     pub log_path: PathBuf,
+    /// The same run logged in the JSON encoding.
+    pub json_log_path: PathBuf,
     pub scene_path: PathBuf,
     pub modes: ModesFile,
     pub log: RunLog,
@@ -61,17 +64,28 @@ pub fn fixture() -> &'static Fixture {
             ..Default::default()
         };
         let mut log = McapLog::create(&log_path, &veh, &meta).unwrap();
+        // The same samples in the JSON encoding too (vdyn --log-encoding json).
+        let json_log_path = dir.join("run.json.mcap");
+        let json_meta = LogMetadata {
+            encoding: LogEncoding::Json,
+            ..meta.clone()
+        };
+        let mut json_log = McapLog::create(&json_log_path, &veh, &json_meta).unwrap();
         let (summary, failure) = run(
             &veh,
             &mut solver,
             &RunOptions::from_vehicle(&veh),
             |s, sig| {
                 log.write_sample(&veh, s, sig).unwrap();
+                json_log.write_sample(&veh, s, sig).unwrap();
                 Control::Continue
             },
         );
         assert!(failure.is_none(), "{failure:?}");
         log.finish(summary.t_reached, RunStatus::Completed, "")
+            .unwrap();
+        json_log
+            .finish(summary.t_reached, RunStatus::Completed, "")
             .unwrap();
 
         let log = RunLog::read(&log_path, false).unwrap();
@@ -86,6 +100,7 @@ pub fn fixture() -> &'static Fixture {
         Fixture {
             dir,
             log_path,
+            json_log_path,
             scene_path,
             modes,
             log,
