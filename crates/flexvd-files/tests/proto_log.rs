@@ -218,3 +218,118 @@ fn a_schema_that_is_not_a_descriptor_set_is_corrupt() {
         other => panic!("{other:?}"),
     }
 }
+
+fn corrupt_reason(schema_data: &[u8]) -> String {
+    match read_log_bytes(
+        Path::new("raw.mcap"),
+        &raw_log(schema_data),
+        Default::default(),
+    ) {
+        Err(LogError::Corrupt { reason, .. }) => reason,
+        other => panic!("{other:?}"),
+    }
+}
+
+/// A one-file descriptor set of package `flexvd` with the message `State` of `fields`.
+fn set_with_state(fields: Vec<prost_reflect::prost_types::FieldDescriptorProto>) -> Vec<u8> {
+    use prost::Message;
+    use prost_reflect::prost_types::{DescriptorProto, FileDescriptorProto, FileDescriptorSet};
+    FileDescriptorSet {
+        file: vec![FileDescriptorProto {
+            name: Some("x.proto".into()),
+            package: Some("flexvd".into()),
+            syntax: Some("proto3".into()),
+            message_type: vec![DescriptorProto {
+                name: Some("State".into()),
+                field: fields,
+                ..Default::default()
+            }],
+            ..Default::default()
+        }],
+    }
+    .encode_to_vec()
+}
+
+fn field(
+    name: &str,
+    number: i32,
+    message: Option<&str>,
+) -> prost_reflect::prost_types::FieldDescriptorProto {
+    use prost_reflect::prost_types::field_descriptor_proto::{Label, Type};
+    prost_reflect::prost_types::FieldDescriptorProto {
+        name: Some(name.into()),
+        number: Some(number),
+        label: Some(Label::Optional as i32),
+        r#type: Some(if message.is_some() {
+            Type::Message
+        } else {
+            Type::Double
+        } as i32),
+        type_name: message.map(String::from),
+        ..Default::default()
+    }
+}
+
+/// Descriptor sets a crafted file could hold, each refused with a reason instead of a
+/// panic (prost-reflect 0.16 panics on some malformed sets: one changed byte of ours
+/// is enough), a stack overflow (a type holding itself: an absent message field would
+/// be expanded without end) or a blow-up (a type of thousands of fields, each filled in
+/// for every message).
+#[test]
+fn crafted_descriptor_sets_are_refused_with_a_reason() {
+    let mut broken = DESCRIPTOR_SET.to_vec();
+    let at = broken.windows(6).position(|w| w == b"proto3").unwrap();
+    broken[at + 3] = b'u'; // "prouo3"
+    let r = corrupt_reason(&broken);
+    assert!(
+        r.contains("flexvd.State") && r.contains("descriptor set"),
+        "{r}"
+    );
+
+    let recursive = set_with_state(vec![
+        field("t", 1, None),
+        field("next", 2, Some(".flexvd.State")),
+    ]);
+    let r = corrupt_reason(&recursive);
+    assert!(r.contains("deep"), "{r}");
+
+    let wide = set_with_state((1..=65).map(|k| field(&format!("f{k}"), k, None)).collect());
+    let r = corrupt_reason(&wide);
+    assert!(r.contains("65 fields"), "{r}");
+
+    // Within the limits another version's set is read with its own types: here one
+    // that knows only `t` and `lambda` (our `q`, `qdot` are unknown fields to it).
+    let mut lambda = field("lambda", 4, None);
+    lambda.label = Some(prost_reflect::prost_types::field_descriptor_proto::Label::Repeated as i32);
+    let narrow = set_with_state(vec![field("t", 1, None), lambda]);
+    let log = read_log_bytes(Path::new("raw.mcap"), &raw_log(&narrow), Default::default()).unwrap();
+    assert_eq!(
+        log.messages["/state"],
+        vec![json!({"t": 0.0, "lambda": [2.0]})]
+    );
+}
+
+/// A channel of a run protobuf schema in another message encoding is an error, not a
+/// channel silently missing.
+#[test]
+fn a_run_schema_channel_in_another_encoding_is_corrupt() {
+    let mut out = std::io::Cursor::new(Vec::new());
+    {
+        let mut w = mcap::Writer::new(&mut out).unwrap();
+        let sid = w
+            .add_schema("flexvd.State", "protobuf", DESCRIPTOR_SET)
+            .unwrap();
+        w.add_channel(sid, "/state", "cbor", &BTreeMap::new())
+            .unwrap();
+        w.finish().unwrap();
+    }
+    match read_log_bytes(Path::new("raw.mcap"), out.get_ref(), Default::default()) {
+        Err(LogError::Corrupt { reason, .. }) => {
+            assert!(
+                reason.contains("/state") && reason.contains("cbor"),
+                "{reason}"
+            )
+        }
+        other => panic!("{other:?}"),
+    }
+}

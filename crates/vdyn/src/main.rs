@@ -93,8 +93,9 @@ struct Cli {
     #[arg(long)]
     schur: bool,
     /// The log's message encoding: protobuf (the schemas in the file, `proto/flexvd.proto`;
-    /// a third of the bytes, faster) or json (text, e.g. for `mcap cat`). Both are read
-    /// by vpost, Foxglove and the Python `mcap` readers (docs/mcap-channels.md).
+    /// 0.77 of the JSON file's size, faster to write) or json (text, e.g. for `mcap cat`).
+    /// Both carry the same values and are read by vpost, Foxglove and the Python `mcap`
+    /// readers (docs/mcap-channels.md).
     #[arg(long, value_enum, default_value_t = Encoding::Protobuf)]
     log_encoding: Encoding,
 }

@@ -78,14 +78,11 @@ fn seat_figures_in_the_summary_equal_flexvd_ride_on_the_logged_signal() {
         let (x, y, z) = (comp(0), comp(2), comp(1));
         let f = seat_ride([&x, &y, &z], fs, (i0, n)).unwrap();
         let got = |key: &str| r[format!("ride.{seat}.{key}")].as_f64().unwrap();
-        // The same samples through the same code; serde_json's parsing of the logged
-        // numbers may differ in the last bit (no float_roundtrip feature): bound 1e-12.
-        let close = |a: f64, b: f64, what: &str| {
-            assert!(
-                (a - b).abs() <= 1e-12 * b.abs().max(1e-12),
-                "{seat} {what}: summary {a} vs log {b}"
-            )
-        };
+        // The same samples through the same code, and the log and the summary carry
+        // the written bits (protobuf; serde_json's float_roundtrip for the summary):
+        // equal exactly.
+        let close =
+            |a: f64, b: f64, what: &str| assert!(a == b, "{seat} {what}: summary {a} vs log {b}");
         for (axis, m) in ["x", "y", "z"].iter().zip(&f.axes) {
             close(got(&format!("aw_{axis}")), m.rms, "aw");
             close(got(&format!("mtvv_{axis}")), m.mtvv, "mtvv");

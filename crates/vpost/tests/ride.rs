@@ -46,17 +46,14 @@ fn ride_plots_per_seat_with_the_summarys_figures() {
         // Something is drawn: a good share of non-white pixels (axes, two curves).
         let inked = img.pixels().filter(|p| p.0 != [255, 255, 255]).count();
         assert!(inked > 20_000, "{}: {inked} inked pixels", png.display());
-        // The same samples through the same code as vdyn's summary: equal figures, up to
-        // serde_json's parsing of the logged numbers (without its float_roundtrip
-        // feature the last bit can differ: 1e-16 relative, bound 1e-12).
+        // The same samples through the same code as vdyn's summary, and both files
+        // carry the written bits (the protobuf log; the summary's JSON parsed with
+        // serde_json's float_roundtrip): equal figures exactly.
         let check = |k: &str, v: f64| {
             let s = summary["results"][format!("ride.{}.{k}", r.record.name)]
                 .as_f64()
                 .unwrap();
-            assert!(
-                (s - v).abs() <= 1e-12 * v.abs(),
-                "{k}: summary {s}, vpost {v}"
-            );
+            assert!(s == v, "{k}: summary {s}, vpost {v}");
         };
         check("aw_z", r.ride.axes[2].rms);
         check("aw_x", r.ride.axes[0].rms);

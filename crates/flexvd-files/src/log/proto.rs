@@ -8,7 +8,7 @@
 //! wire types the schemas use (varint, 64-bit, length-delimited: packed doubles, strings,
 //! nested messages). Every field is written, zeros included, in field-number order, so a
 //! message's bytes are fixed by its values. Decoding is the reader's, through prost-reflect
-//! and the file's own descriptors ([`crate::log::reader`]); `tests/proto_encoding.rs`
+//! and the file's own descriptors ([`crate::log::reader`]); `tests/proto_log.rs`
 //! decodes what this writes with it.
 
 /// `proto/flexvd.proto` compiled (a serialized `google.protobuf.FileDescriptorSet`, by

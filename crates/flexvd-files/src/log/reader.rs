@@ -1,14 +1,15 @@
 //! Reads a run log back and checks it: every chunk's CRC (before any of its messages is
 //! used), the data-section and summary CRCs of a complete file, record lengths against a
-//! limit before anything is allocated, and the JSON of every message.
+//! limit before anything is allocated, and every message against its channel's encoding
+//! (JSON, or protobuf through the descriptors the file holds).
 //!
 //! The outcome is one of three:
 //! - complete: footer and end magic present, every CRC verified;
 //! - truncated: the file is a clean prefix of a log (a killed run): every complete record
 //!   is verified and used, `truncated` is set and `stop_reason` says where it ends;
 //! - corrupt at byte N: a CRC mismatch, a decompression failure, a bad record or a
-//!   message that is not JSON, reported as [`LogError::Corrupt`] with the offset of the
-//!   top-level record that holds it.
+//!   message that is not JSON or not its protobuf type, reported as
+//!   [`LogError::Corrupt`] with the offset of the top-level record that holds it.
 //!
 //! The top-level record framing (opcode u8, length u64) is walked here, by hand, because
 //! the mcap crate's readers report no byte offsets; each record is then handed to the
@@ -155,21 +156,8 @@ impl State<'_> {
                 if header.encoding == proto::SCHEMA_ENCODING
                     && header.name.starts_with(RUN_SCHEMA_PREFIX) =>
             {
-                let pool = DescriptorPool::decode(&*data).map_err(|e| {
-                    self.corrupt(
-                        offset,
-                        format!("schema {}: not a protobuf descriptor set: {e}", header.name),
-                    )
-                })?;
-                let Some(m) = pool.get_message_by_name(&header.name) else {
-                    return Err(self.corrupt(
-                        offset,
-                        format!(
-                            "schema {}: its descriptor set has no message of that name",
-                            header.name
-                        ),
-                    ));
-                };
+                let m = run_message_type(&header.name, &data)
+                    .map_err(|e| self.corrupt(offset, format!("schema {}: {e}", header.name)))?;
                 self.schemas.insert(header.id, m);
             }
             // The run's data are its JSON channels and its protobuf channels of a
@@ -183,7 +171,20 @@ impl State<'_> {
                     let m = m.clone();
                     self.channels.insert(c.id, (c.topic, Some(m)));
                 }
-                _ => {
+                // A channel of the run's protobuf schemas in another encoding: not a log
+                // any vdyn writes, and its data would be missing without a word.
+                Some(m) => {
+                    return Err(self.corrupt(
+                        offset,
+                        format!(
+                            "channel {} of protobuf schema {} has message encoding {:?}",
+                            c.topic,
+                            m.full_name(),
+                            c.message_encoding
+                        ),
+                    ));
+                }
+                None => {
                     self.skipped.insert(c.id);
                 }
             },
@@ -224,15 +225,83 @@ impl State<'_> {
 /// The schema names of the run's own messages (`proto/flexvd.proto`'s package).
 const RUN_SCHEMA_PREFIX: &str = "flexvd.";
 
+/// Fields of one message type of a run schema, at most (vdyn's widest has 8).
+const MAX_FIELDS: usize = 64;
+/// Nesting of message types in a run schema, at most (vdyn's: 2, e.g. `Forces.Spring`).
+const MAX_DEPTH: usize = 4;
+
+/// The message type `name` of a run schema's descriptor set `data`. vdyn's own set (every
+/// log vdyn writes) is decoded once per process; another one (another version's) is
+/// decoded with prost-reflect, whose panics on some malformed sets are caught and
+/// reported, and must have the shape of a run schema: at most [`MAX_FIELDS`] fields per
+/// type and message types nested at most [`MAX_DEPTH`] deep (so no recursive type): what
+/// a message decodes into is then bounded by its bytes times [`MAX_FIELDS`].
+fn run_message_type(name: &str, data: &[u8]) -> Result<MessageDescriptor, String> {
+    static OURS: std::sync::OnceLock<DescriptorPool> = std::sync::OnceLock::new();
+    let pool = if data == proto::DESCRIPTOR_SET {
+        OURS.get_or_init(|| {
+            DescriptorPool::decode(proto::DESCRIPTOR_SET).expect("tests/proto_schema.rs")
+        })
+        .clone()
+    } else {
+        std::panic::catch_unwind(|| DescriptorPool::decode(data))
+            .map_err(|_| "not a valid protobuf descriptor set (the decoder failed)".to_string())?
+            .map_err(|e| format!("not a protobuf descriptor set: {e}"))?
+    };
+    let m = pool
+        .get_message_by_name(name)
+        .ok_or_else(|| "its descriptor set has no message of that name".to_string())?;
+    check_shape(&m, 1, &mut BTreeMap::new())?;
+    Ok(m)
+}
+
+/// `checked`: the types found to fit, each with the deepest level it was checked at (it
+/// then fits at every shallower one): each type is walked at most `MAX_DEPTH` times.
+fn check_shape(
+    m: &MessageDescriptor,
+    depth: usize,
+    checked: &mut BTreeMap<String, usize>,
+) -> Result<(), String> {
+    if checked.get(m.full_name()).is_some_and(|&d| d >= depth) {
+        return Ok(());
+    }
+    if m.fields().len() > MAX_FIELDS {
+        return Err(format!(
+            "message type {} has {} fields: a run schema has at most {MAX_FIELDS}",
+            m.full_name(),
+            m.fields().len()
+        ));
+    }
+    for f in m.fields() {
+        if let prost_reflect::Kind::Message(sub) = f.kind() {
+            if depth >= MAX_DEPTH {
+                return Err(format!(
+                    "message type {} nests message types more than {MAX_DEPTH} deep (or itself)",
+                    m.full_name()
+                ));
+            }
+            check_shape(&sub, depth + 1, checked)?;
+        }
+    }
+    checked.insert(m.full_name().to_owned(), depth);
+    Ok(())
+}
+
 /// A protobuf message as the JSON encoding's value: every field of its type by name
-/// (absent ones at their defaults, as vdyn writes every field), `f64` numbers (`null`
-/// for a non-finite one, as JSON has it), unsigned integers, strings, arrays, objects.
-/// So readers see the same values from either encoding; the protobuf's are the written
-/// bits, the JSON's the nearest its parser finds.
+/// (absent ones at their defaults, as vdyn writes every field; an absent singular message
+/// field, which vdyn's schemas do not have, as `null`), `f64` numbers (`null` for a
+/// non-finite one, as JSON has it), unsigned integers, strings, arrays, objects. So
+/// readers see the same values from either encoding, the written bits.
 fn message_value(m: &DynamicMessage) -> Value {
     let mut out = serde_json::Map::new();
     for f in m.descriptor().fields() {
-        out.insert(f.name().to_owned(), field_value(&m.get_field(&f)));
+        let singular_message = !f.is_list() && !f.is_map() && f.kind().as_message().is_some();
+        let v = if singular_message && !m.has_field(&f) {
+            Value::Null
+        } else {
+            field_value(&m.get_field(&f))
+        };
+        out.insert(f.name().to_owned(), v);
     }
     Value::Object(out)
 }

@@ -241,8 +241,9 @@ pub struct LogWriter {
 pub enum LogEncoding {
     /// Compact JSON, the channels' schemas JSON Schema: readable as text (`mcap cat`).
     Json,
-    /// Protobuf (`proto/flexvd.proto`): a third of the JSON's bytes, cheaper to write and
-    /// to compress, lossless for every `f64`. vdyn's default.
+    /// Protobuf (`proto/flexvd.proto`): 0.4 of the JSON's bytes before compression (0.77
+    /// after), cheaper to write and to compress, lossless for every `f64`. vdyn's
+    /// default.
     #[default]
     Protobuf,
 }
