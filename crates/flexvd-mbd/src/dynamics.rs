@@ -54,6 +54,35 @@ pub fn joint_kinematics(model: &Model, data: &mut Data) {
     }
 }
 
+/// [`joint_kinematics`] and [`constraints`] for new rates `data.qdot` at the positions of
+/// their last call: the joints' markers' rates ([`crate::body::BodyDynamics::marker_rates`])
+/// and the joints' `phi_dot` and `gamma`; the same values as the two calls, for less (no
+/// Jacobian is recomputed). For the projection's velocity stage.
+pub(crate) fn joint_rates(model: &Model, data: &mut Data) {
+    data.joints_at_valid = false;
+    for k in 0..model.markers.len() {
+        if !model.joint_marker[k] {
+            continue;
+        }
+        let m = &model.markers[k];
+        if let Some(b) = m.body {
+            let r = model.bodies[b].range();
+            let (q, qd) = (&data.q.as_slice()[r.clone()], &data.qdot.as_slice()[r]);
+            model.bodies[b]
+                .dynamics
+                .marker_rates(m, q, qd, &mut data.markers[k]);
+        }
+    }
+    for (k, j) in model.joints.iter().enumerate() {
+        joint::evaluate_rates(
+            j.kind,
+            &data.markers[j.marker_i],
+            &data.markers[j.marker_j],
+            &mut data.joints[k],
+        );
+    }
+}
+
 /// Stage 1 for the markers no joint uses (points only): with [`joint_kinematics`], all of
 /// [`kinematics`].
 fn force_marker_kinematics(model: &Model, data: &mut Data) {

@@ -22,7 +22,7 @@ pub struct Marker {
 /// Kinematics of a marker at the current state (one per marker, preallocated).
 /// With `q_b` the owning body's coordinates: `r = position`, `rdot = jac_pos qdot_b`,
 /// `rddot = jac_pos qddot_b + conv_pos`; likewise for each axis.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct MarkerState {
     pub position: Vector3<f64>,
     pub velocity: Vector3<f64>,
@@ -35,6 +35,11 @@ pub struct MarkerState {
     pub axes_dot: [Vector3<f64>; 3],
     pub jac_axes: [Matrix3xX<f64>; 3],
     pub conv_axes: [Vector3<f64>; 3],
+    /// The point and the axes in the body frame, deformed (a flexible body's `u` and
+    /// `v`), as the last position-level kinematics found them: what an update of the
+    /// rates alone reads ([`crate::body::BodyDynamics::marker_rates`]).
+    pub point_body: Vector3<f64>,
+    pub axes_body: [Vector3<f64>; 3],
 }
 
 impl MarkerState {
@@ -49,6 +54,8 @@ impl MarkerState {
             axes_dot: [Vector3::zeros(); 3],
             jac_axes: [z.clone(), z.clone(), z],
             conv_axes: [Vector3::zeros(); 3],
+            point_body: Vector3::zeros(),
+            axes_body: [Vector3::x(), Vector3::y(), Vector3::z()],
         }
     }
 

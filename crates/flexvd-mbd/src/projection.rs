@@ -9,7 +9,7 @@
 
 use crate::body::EULER_OFFSET;
 use crate::data::Data;
-use crate::dynamics::{constraints, joint_kinematics};
+use crate::dynamics::{constraints, joint_kinematics, joint_rates};
 use crate::linalg::cholesky_solve_in_place;
 use crate::model::Model;
 
@@ -147,14 +147,16 @@ pub fn project_detailed(
     // Velocities: one linear correction (exact up to the stale factor), then the
     // normalization rate. Whether data.markers/joints lag behind the state: not after the
     // position stage, whose last evaluation was at the final positions and velocities.
+    // After a velocity correction only the rates are re-evaluated (`joint_rates`: the
+    // positions, and with them the markers' positions and Jacobians, are the last
+    // evaluation's), with the same values as a full evaluation.
     let mut stale = false;
     let mut velocity = f64::NAN;
     let mut corrected = moved;
     if data.factor_valid && model.n_c > 0 {
         for _ in 0..2 {
             if stale {
-                joint_kinematics(model, data);
-                constraints(model, data);
+                joint_rates(model, data);
             }
             let mut vmax: f64 = 0.0;
             for (jk, jt) in model.joints.iter().enumerate() {
@@ -180,8 +182,7 @@ pub fn project_detailed(
         }
     }
     if stale {
-        joint_kinematics(model, data);
-        constraints(model, data);
+        joint_rates(model, data);
     }
     data.mark_joints_evaluated();
     if velocity.is_nan() {
@@ -274,7 +275,8 @@ mod tests {
     /// The shortcut changes nothing: on the double pendulum after some steps, with the
     /// state left as it is (within tolerance), and perturbed in positions or velocities by
     /// less and more than the tolerance, both versions give the same state, residual and
-    /// joint stage bit for bit.
+    /// joint stage bit for bit (the reference re-evaluates the joints in full after a
+    /// velocity correction, the projection their rates alone).
     #[test]
     fn single_evaluation_shortcut_matches_the_two_pass_projection() {
         let path =
@@ -321,7 +323,11 @@ mod tests {
                     assert_eq!(bits(&ja.phi), bits(&jb.phi));
                     assert_eq!(bits(&ja.phi_dot), bits(&jb.phi_dot));
                     assert_eq!(bits(ja.jac_i.as_slice()), bits(jb.jac_i.as_slice()));
+                    assert_eq!(bits(&ja.gamma), bits(&jb.gamma));
                 }
+                // After a velocity correction only the rates were re-evaluated
+                // (`joint_rates`), the reference evaluates everything: the same markers.
+                assert!(a.markers == b.markers, "dq {dq} dv {dv}");
                 // `forward` after it reuses the joint stage: the same as from scratch.
                 assert!(b.joints_evaluated());
                 let mut c = b.clone();

@@ -289,5 +289,12 @@ fn nodal_markers_carry_the_nodal_translation_and_rotation() {
         // The modal columns are non-trivial (a test of a zero column would pass vacuously).
         assert!(s0.jac_axes[2].columns(7, 4).amax() > 1e-3);
         assert!(s0.jac_pos.columns(7, 4).amax() > 1e-3);
+        // The rates alone at new rates (the projection's velocity stage): every field what
+        // the full kinematics gives, to the bit.
+        let (_, qd2) = random_state(&mut r, 4);
+        let mut rates = s0.clone();
+        b.marker_rates(&m, &q, &qd2, &mut rates);
+        assert_eq!(rates, eval(&q, &qd2));
+        assert_ne!(rates.velocity, s0.velocity, "the rates did change");
     }
 }

@@ -64,6 +64,15 @@ pub trait BodyDynamics: std::fmt::Debug + Send + Sync {
     /// Marker kinematics: position, velocity, Jacobian rows w.r.t. `q_b`, convective
     /// terms, for the marker's point and its three axes.
     fn marker_kinematics(&self, marker: &Marker, q: &[f64], qdot: &[f64], out: &mut MarkerState);
+    /// The rates part of [`BodyDynamics::marker_kinematics`] at new rates `qdot` and the
+    /// same `q` as the last full marker kinematics into `out`: `velocity`, `conv_pos`,
+    /// `axes_dot`, `conv_axes`, from the position-level fields that call left
+    /// (`position`, the Jacobians, `point_body`, `axes_body`), which stay as they are. The
+    /// same values as the full kinematics at `(q, qdot)`, bit for bit: the projection's
+    /// velocity stage uses it in place of a full evaluation. Default: the full kinematics.
+    fn marker_rates(&self, marker: &Marker, q: &[f64], qdot: &[f64], out: &mut MarkerState) {
+        self.marker_kinematics(marker, q, qdot, out)
+    }
     /// The point part of [`BodyDynamics::marker_kinematics`] only (position, velocity,
     /// `jac_pos`, `conv_pos`; the axes are left as they were): for markers that no joint
     /// uses, since force elements attach to points. Default: the full kinematics.

@@ -8,7 +8,7 @@ use crate::marker::{Marker, MarkerState};
 use crate::rotation::{
     g_matrix, rotated_vector_convective, rotated_vector_partial, rotation_matrix,
 };
-use nalgebra::{DMatrix, Matrix3, Vector3, Vector4};
+use nalgebra::{DMatrix, Matrix3, Matrix3x4, Vector3, Vector4};
 
 #[derive(Debug, Clone)]
 pub struct RigidBody {
@@ -96,6 +96,7 @@ impl BodyDynamics for RigidBody {
             jac.fixed_view_mut::<3, 3>(0, 0).fill(0.0);
             jac.fixed_view_mut::<3, 4>(0, 3).copy_from(&bv);
             out.conv_axes[k] = rotated_vector_convective(&thd, &v);
+            out.axes_body[k] = v;
         }
     }
     fn marker_point_kinematics(
@@ -121,5 +122,58 @@ impl BodyDynamics for RigidBody {
             .copy_from(&Matrix3::identity());
         out.jac_pos.fixed_view_mut::<3, 4>(0, 3).copy_from(&b);
         out.conv_pos = rotated_vector_convective(&thd, &u);
+        out.point_body = u;
+    }
+    fn marker_rates(&self, marker: &Marker, _q: &[f64], qdot: &[f64], out: &mut MarkerState) {
+        // The full kinematics' expressions, with B (and each axis' B) read back from the
+        // Jacobians' th columns, where that call stored them.
+        let thd = th_of(qdot);
+        let b: Matrix3x4<f64> = out.jac_pos.fixed_view::<3, 4>(0, 3).into_owned();
+        let bthd = b * thd;
+        out.velocity = Vector3::new(qdot[0], qdot[1], qdot[2]) + bthd;
+        out.conv_pos = rotated_vector_convective(&thd, &marker.point);
+        for k in 0..3 {
+            let v = marker.axes.column(k).into_owned();
+            let bv: Matrix3x4<f64> = out.jac_axes[k].fixed_view::<3, 4>(0, 3).into_owned();
+            out.axes_dot[k] = bv * thd;
+            out.conv_axes[k] = rotated_vector_convective(&thd, &v);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// [`BodyDynamics::marker_rates`] after the full kinematics at `(q, qdot_1)`, for new
+    /// rates `qdot_2`, gives every field the full kinematics at `(q, qdot_2)` gives, to the
+    /// bit (the projection's velocity stage relies on it); off the unit sphere and with an
+    /// unsymmetric marker, so that no term vanishes by accident.
+    #[test]
+    fn marker_rates_are_the_full_kinematics_rates() {
+        let body = RigidBody {
+            mass: 2.0,
+            inertia: Matrix3::new(1.0, 0.1, 0.0, 0.1, 2.0, 0.2, 0.0, 0.2, 3.0),
+        };
+        let axes = nalgebra::Rotation3::from_euler_angles(0.3, -0.2, 0.7).into_inner();
+        let m = Marker {
+            name: "m".into(),
+            body: Some(0),
+            point: Vector3::new(0.3, -0.2, 0.5),
+            axes,
+            node: None,
+        };
+        let q = [0.1, -0.4, 2.0, 0.9, 0.2, -0.3, 0.25];
+        let qd1 = [0.5, 0.1, -0.2, 0.03, -0.4, 0.7, 0.2];
+        let qd2 = [-1.5, 0.6, 0.2, -0.3, 0.1, 0.45, -0.6];
+        let mut rates = MarkerState::new(7);
+        body.marker_kinematics(&m, &q, &qd1, &mut rates);
+        let before = rates.clone();
+        body.marker_rates(&m, &q, &qd2, &mut rates);
+        let mut full = MarkerState::new(7);
+        body.marker_kinematics(&m, &q, &qd2, &mut full);
+        assert_eq!(rates, full);
+        assert_ne!(rates.velocity, before.velocity, "the rates did change");
+        assert_ne!(rates.conv_axes, before.conv_axes);
     }
 }

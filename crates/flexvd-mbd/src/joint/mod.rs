@@ -121,3 +121,22 @@ pub fn evaluate(kind: JointKind, mi: &MarkerState, mj: &MarkerState, out: &mut J
         }
     }
 }
+
+/// The rates part of [`evaluate`] (`phi_dot`, `gamma`), after new marker rates at the same
+/// positions: the same values as [`evaluate`] would give, `phi` and the Jacobian blocks
+/// left as they are.
+pub fn evaluate_rates(kind: JointKind, mi: &MarkerState, mj: &MarkerState, out: &mut JointState) {
+    let mut row = 0;
+    for p in kind.primitives() {
+        match *p {
+            Primitive::Point => {
+                primitives::point_rates(mi, mj, row, out);
+                row += 3;
+            }
+            Primitive::Dot(a, b) => {
+                primitives::dot_rates(mi, a, mj, b, row, out);
+                row += 1;
+            }
+        }
+    }
+}

@@ -47,3 +47,29 @@ pub fn dot(
         out.jac_j[(row, c)] = a[0] * jb[(0, c)] + a[1] * jb[(1, c)] + a[2] * jb[(2, c)];
     }
 }
+
+/// The rates part of [`point`]: `Phi_dot` and `gamma` only (`Phi` and the Jacobian rows
+/// depend on the positions alone and stay).
+pub fn point_rates(mi: &MarkerState, mj: &MarkerState, row: usize, out: &mut JointState) {
+    for k in 0..3 {
+        out.phi_dot[row + k] = mj.velocity[k] - mi.velocity[k];
+        out.gamma[row + k] = -(mj.conv_pos[k] - mi.conv_pos[k]);
+    }
+}
+
+/// The rates part of [`dot`]: `Phi_dot` and `gamma` only.
+pub fn dot_rates(
+    mi: &MarkerState,
+    ai: usize,
+    mj: &MarkerState,
+    bj: usize,
+    row: usize,
+    out: &mut JointState,
+) {
+    let a = &mi.axes[ai];
+    let b = &mj.axes[bj];
+    let ad = &mi.axes_dot[ai];
+    let bd = &mj.axes_dot[bj];
+    out.phi_dot[row] = ad.dot(b) + a.dot(bd);
+    out.gamma[row] = -(mi.conv_axes[ai].dot(b) + a.dot(&mj.conv_axes[bj]) + 2.0 * ad.dot(bd));
+}

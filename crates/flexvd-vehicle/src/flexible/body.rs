@@ -18,7 +18,7 @@ use flexvd_mbd::marker::{Marker, MarkerState};
 use flexvd_mbd::rotation::{
     rotated_vector_convective, rotated_vector_partial, rotated_vector_rate, rotation_matrix,
 };
-use nalgebra::{DMatrix, Matrix3, Vector3, Vector4};
+use nalgebra::{DMatrix, Matrix3, Matrix3x4, Vector3, Vector4};
 
 const P0: usize = 7;
 
@@ -178,6 +178,7 @@ impl FlexibleBody {
             }
         }
         let b = rotated_vector_partial(&th, &u);
+        out.point_body = u;
         out.position = v3(q) + a * u;
         out.velocity = v3(qd) + b * thd + a * u_rate;
         out.jac_pos
@@ -193,11 +194,47 @@ impl FlexibleBody {
             let v = v0 + phi.cross(v0);
             let v_rate = phi_rate.cross(v0);
             let bv = rotated_vector_partial(&th, &v);
+            out.axes_body[k] = v;
             out.axes[k] = a * v;
             out.axes_dot[k] = bv * thd + a * v_rate;
             let jac = &mut out.jac_axes[k];
             jac.fixed_view_mut::<3, 3>(0, 0).fill(0.0);
             jac.fixed_view_mut::<3, 4>(0, 3).copy_from(&bv);
+            out.conv_axes[k] =
+                rotated_vector_convective(&thd, &v) + rotated_vector_rate(&th, &thd, &v_rate) * 2.0;
+        }
+    }
+}
+
+impl FlexibleBody {
+    /// [`BodyDynamics::marker_rates`]: the rates lines of [`Self::kinematics_of_marker`]
+    /// (the same expressions in the same order, so the same bits), with `u`, the axes `v`
+    /// and the partials `B` read back from what that call stored; the modes' rows are read
+    /// for the rates only, no Jacobian column is written.
+    fn rates_of_marker(&self, m: &Marker, q: &[f64], qd: &[f64], out: &mut MarkerState) {
+        let nm = self.n_modes();
+        let pd = &qd[P0..P0 + nm];
+        let th = th_of(q);
+        let thd = th_of(qd);
+        let a = rotation_matrix(&th);
+        let mut u_rate = Vector3::zeros();
+        let mut phi_rate = Vector3::zeros();
+        for (ai, &pd) in pd.iter().enumerate() {
+            let (t, r) = self.marker_mode_rows(m, ai);
+            u_rate += t * pd;
+            phi_rate += r * pd;
+        }
+        let b: Matrix3x4<f64> = out.jac_pos.fixed_view::<3, 4>(0, 3).into_owned();
+        let u = out.point_body;
+        out.velocity = v3(qd) + b * thd + a * u_rate;
+        out.conv_pos =
+            rotated_vector_convective(&thd, &u) + rotated_vector_rate(&th, &thd, &u_rate) * 2.0;
+        for k in 0..3 {
+            let v0: Vector3<f64> = m.axes.column(k).into_owned();
+            let v = out.axes_body[k];
+            let v_rate = phi_rate.cross(&v0);
+            let bv: Matrix3x4<f64> = out.jac_axes[k].fixed_view::<3, 4>(0, 3).into_owned();
+            out.axes_dot[k] = bv * thd + a * v_rate;
             out.conv_axes[k] =
                 rotated_vector_convective(&thd, &v) + rotated_vector_rate(&th, &thd, &v_rate) * 2.0;
         }
@@ -326,5 +363,9 @@ impl BodyDynamics for FlexibleBody {
 
     fn marker_point_kinematics(&self, m: &Marker, q: &[f64], qd: &[f64], out: &mut MarkerState) {
         self.kinematics_of_marker(m, q, qd, out, false);
+    }
+
+    fn marker_rates(&self, m: &Marker, q: &[f64], qd: &[f64], out: &mut MarkerState) {
+        self.rates_of_marker(m, q, qd, out);
     }
 }
