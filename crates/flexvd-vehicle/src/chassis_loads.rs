@@ -21,7 +21,7 @@ use flexvd_mbd::rotation::{g_matrix, rotation_matrix};
 use nalgebra::{DMatrix, Vector3, Vector4};
 
 /// One load on the chassis: where it acts and what it is, chassis body axes.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Default, PartialEq)]
 pub struct ChassisLoad {
     /// `pivot_<wheel>` or `spring_<wheel>`.
     pub name: String,
@@ -33,6 +33,27 @@ pub struct ChassisLoad {
     pub force: [f64; 3],
     /// Moment on the chassis about the (deformed) node [N m].
     pub moment: [f64; 3],
+}
+
+/// `clone_from` keeps the name's buffer (a run copies every sample's loads into the log's
+/// record: `Signals::copy_from`).
+impl Clone for ChassisLoad {
+    fn clone(&self) -> Self {
+        Self {
+            name: self.name.clone(),
+            node: self.node,
+            point: self.point,
+            force: self.force,
+            moment: self.moment,
+        }
+    }
+    fn clone_from(&mut self, o: &Self) {
+        self.name.clone_from(&o.name);
+        self.node = o.node;
+        self.point = o.point;
+        self.force = o.force;
+        self.moment = o.moment;
+    }
 }
 
 /// The joint's generalized force on the chassis block, `-Phi_q^T lambda` restricted to the
@@ -61,6 +82,31 @@ pub fn joint_generalized_force(v: &Vehicle, s: &Sample, joint: usize) -> Vec<f64
 
 /// The suspension loads on the chassis at sample `s`: two per wheel (pivot, spring).
 pub fn chassis_loads(v: &Vehicle, s: &Sample) -> Vec<ChassisLoad> {
+    let mut out = Vec::new();
+    chassis_loads_into(v, s, &mut out);
+    out
+}
+
+/// [`chassis_loads`] into `out`: the loads of `out` that already carry the right name
+/// (the previous sample's) keep their name's buffer, the others are named anew.
+pub fn chassis_loads_into(v: &Vehicle, s: &Sample, out: &mut Vec<ChassisLoad>) {
+    let n = 2 * v.wheels.len();
+    if out.len() != n {
+        out.clear();
+        out.resize_with(n, ChassisLoad::default);
+    }
+    let mut k = 0;
+    let mut put = |prefix: &str, wheel: &str, node, point: Vector3<f64>, force, moment| {
+        let l = &mut out[k];
+        k += 1;
+        if l.name.strip_prefix(prefix) != Some(wheel) {
+            l.name = format!("{prefix}{wheel}");
+        }
+        l.node = node;
+        l.point = point.into();
+        l.force = force;
+        l.moment = moment;
+    };
     let model = s.model;
     let d = s.data;
     let cb = &model.bodies[v.chassis];
@@ -70,33 +116,33 @@ pub fn chassis_loads(v: &Vehicle, s: &Sample) -> Vec<ChassisLoad> {
     let at = rotation_matrix(&th).transpose();
     let g = g_matrix(&th);
     let body_point = |marker: usize| at * (d.markers[marker].position - r);
-    let mut out = Vec::with_capacity(2 * v.wheels.len());
     for w in &v.wheels {
         let qc = joint_generalized_force(v, s, w.pivot_joint);
         let f_body = at * Vector3::new(qc[0], qc[1], qc[2]);
         let n_origin = 0.5 * g * Vector4::new(qc[3], qc[4], qc[5], qc[6]);
         let u = body_point(w.pivot_marker);
         let n_node = n_origin - u.cross(&f_body);
-        out.push(ChassisLoad {
-            name: format!("pivot_{}", w.name),
-            node: w.pivot_node,
-            point: u.into(),
-            force: f_body.into(),
-            moment: n_node.into(),
-        });
+        put(
+            "pivot_",
+            &w.name,
+            w.pivot_node,
+            u,
+            f_body.into(),
+            n_node.into(),
+        );
         // The spring-damper's force on its chassis end: tension pulls the tower towards
         // the arm point.
         let tension = d.force_values[w.spring];
         let top = d.markers[w.spring_chassis_marker].position;
         let bottom = d.markers[w.spring_arm_marker].position;
         let dir = (bottom - top).normalize();
-        out.push(ChassisLoad {
-            name: format!("spring_{}", w.name),
-            node: w.spring_node,
-            point: body_point(w.spring_chassis_marker).into(),
-            force: (at * dir * tension).into(),
-            moment: [0.0; 3],
-        });
+        put(
+            "spring_",
+            &w.name,
+            w.spring_node,
+            body_point(w.spring_chassis_marker),
+            (at * dir * tension).into(),
+            [0.0; 3],
+        );
     }
-    out
 }

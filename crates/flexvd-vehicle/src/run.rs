@@ -3,7 +3,7 @@
 //! signals to a sink (the MCAP log, a test), and collect the end summary. A failure keeps
 //! the summary of what ran.
 
-use crate::signals::{Signals, signals};
+use crate::signals::{Signals, signals_into};
 use crate::vehicle::Vehicle;
 use flexvd_mbd::equilibrium::{EquilibriumOptions, EquilibriumReport};
 use flexvd_mbd::integrator::Stats;
@@ -139,11 +139,16 @@ where
         }
     }
     let mut prev: Option<Signals> = None;
+    // The signals of the sample before the previous one, for their buffers.
+    let mut spare = Signals::default();
     let result = solver.run(opts.t_end, |s| {
-        let sig = signals(vehicle, s);
+        let mut sig = std::mem::take(&mut spare);
+        signals_into(vehicle, s, &mut sig);
         summary.record(vehicle, &sig, prev.as_ref());
         let c = sink(s, &sig);
-        prev = Some(sig);
+        if let Some(old) = prev.replace(sig) {
+            spare = old;
+        }
         c
     });
     summary.wall_time = start.elapsed();

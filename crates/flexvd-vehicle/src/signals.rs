@@ -2,7 +2,7 @@
 //! centre of mass, the A-B deflection, spring and tire forces, the energy terms, the
 //! constraint residuals. Computed from a solver `Sample` (fully evaluated data).
 
-use crate::chassis_loads::{ChassisLoad, chassis_loads};
+use crate::chassis_loads::{ChassisLoad, chassis_loads_into};
 use crate::chassis_points::PointMotion;
 use crate::vehicle::Vehicle;
 use flexvd_mbd::Sample;
@@ -96,6 +96,14 @@ impl Signals {
 
 /// Derived signals of a sample.
 pub fn signals(vehicle: &Vehicle, s: &Sample) -> Signals {
+    let mut out = Signals::default();
+    signals_into(vehicle, s, &mut out);
+    out
+}
+
+/// [`signals`] into `out`, every field overwritten, its vectors' and names' buffers
+/// reused (a run keeps two: this sample's and the previous one's).
+pub fn signals_into(vehicle: &Vehicle, s: &Sample, out: &mut Signals) {
     let model = s.model;
     let d = s.data;
     let q = d.q.as_slice();
@@ -130,18 +138,33 @@ pub fn signals(vehicle: &Vehicle, s: &Sample) -> Signals {
     let ua = a.transpose() * (d.markers[ma].position - r) - model.markers[ma].point;
     let ub = a.transpose() * (d.markers[mb].position - r) - model.markers[mb].point;
     let ab = ua.y - ub.y;
-    let mut out = Signals {
-        t: s.t,
-        chassis_com: [com.x, com.y, com.z],
-        ab_deflection: ab,
-        step_size: s.step.h,
-        order: s.step.order,
-        ..Default::default()
-    };
+    // Every field is set below (the destructuring names them all).
+    let Signals {
+        t,
+        chassis_com,
+        ab_deflection,
+        springs,
+        tires,
+        energy,
+        chassis_points,
+        chassis_loads: loads,
+        position_residual,
+        velocity_residual,
+        normalization_residual,
+        step_size,
+        order,
+    } = out;
+    *t = s.t;
+    *chassis_com = [com.x, com.y, com.z];
+    *ab_deflection = ab;
+    *step_size = s.step.h;
+    *order = s.step.order;
+    springs.clear();
+    tires.clear();
     let mut e = EnergySignal::default();
     for w in &vehicle.wheels {
         let (l, ldot, f) = w.spring_element.evaluate(&input);
-        out.springs.push(SpringSignal {
+        springs.push(SpringSignal {
             tension: f,
             length: l,
             rate: ldot,
@@ -154,7 +177,7 @@ pub fn signals(vehicle: &Vehicle, s: &Sample) -> Signals {
         if ts.force > 0.0 {
             e.dissipation_rate += w.tire_element.damping * ts.penetration_rate.powi(2);
         }
-        out.tires.push(TireSignal {
+        tires.push(TireSignal {
             force: ts.force,
             penetration: ts.penetration,
             road_height: ts.road_height,
@@ -176,18 +199,19 @@ pub fn signals(vehicle: &Vehicle, s: &Sample) -> Signals {
         }
     }
     e.total = e.kinetic + e.gravity + e.springs + e.tires + e.strain;
-    out.energy = e;
+    *energy = e;
     let qdd = d.qddot.as_slice();
     let range = cb.range();
-    out.chassis_points = vehicle
-        .chassis_points
-        .iter()
-        .map(|p| p.motion(&q[range.clone()], &qd[range.clone()], &qdd[range.clone()]))
-        .collect();
-    out.chassis_loads = chassis_loads(vehicle, s);
+    chassis_points.clear();
+    chassis_points.extend(
+        vehicle
+            .chassis_points
+            .iter()
+            .map(|p| p.motion(&q[range.clone()], &qd[range.clone()], &qdd[range.clone()])),
+    );
+    chassis_loads_into(vehicle, s, loads);
     let res = s.residuals();
-    out.position_residual = res.position;
-    out.velocity_residual = res.velocity;
-    out.normalization_residual = res.normalization;
-    out
+    *position_residual = res.position;
+    *velocity_residual = res.velocity;
+    *normalization_residual = res.normalization;
 }
