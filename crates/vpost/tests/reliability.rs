@@ -1,7 +1,9 @@
 //! vpost under faults (issue 9): a log with one flipped byte is refused as corrupt (it
 //! used to change a tire force and exit 0); an output folder that would overwrite an input
 //! is refused; a rigid-chassis (`--modes 0`) run is post-processed without a panic; a
-//! modes file from the same chassis but another refinement is refused.
+//! modes file from the same chassis but another refinement is refused; crafted protobuf
+//! schemas (fuzz/corpus/mcap_log/crash-protobuf-*) are refused with a reason, no panic
+//! message.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -180,4 +182,38 @@ fn a_modes_file_from_another_refinement_of_the_same_chassis_is_refused() {
     );
     assert_eq!(o.status.code(), Some(1), "{}", err(&o));
     assert!(err(&o).contains("do not belong together"), "{}", err(&o));
+}
+
+/// Logs whose schema records hold crafted descriptor sets (found in review: a type holding
+/// itself, types doubling at every level, a set prost-reflect panics on, a run schema's
+/// channel in another encoding): each refused as corrupt with its reason, exit 1, and no
+/// panic message even where the protobuf library panicked inside.
+#[test]
+fn crafted_protobuf_schemas_are_refused_without_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let corpus = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/corpus/mcap_log");
+    for (file, reason) in [
+        ("crash-protobuf-rec.mcap", "nests message types"),
+        ("crash-protobuf-deep5000.mcap", "nests message types"),
+        ("crash-protobuf-expo40.mcap", "nests message types"),
+        (
+            "crash-protobuf-panic.mcap",
+            "not a valid protobuf descriptor set",
+        ),
+        ("crash-protobuf-enc-cbor.mcap", "message encoding \"cbor\""),
+    ] {
+        let log = corpus.join(file);
+        let o = run(
+            dir.path(),
+            "vpost",
+            &["--log", log.to_str().unwrap(), "--csv", "-o", "f"],
+        );
+        assert_eq!(o.status.code(), Some(1), "{file}: {}", err(&o));
+        let e = err(&o);
+        assert!(
+            e.contains("corrupt at byte") && e.contains(reason),
+            "{file}: {e}"
+        );
+        assert!(!e.contains("panicked"), "{file}: {e}");
+    }
 }

@@ -233,7 +233,7 @@ const MAX_DEPTH: usize = 4;
 /// The message type `name` of a run schema's descriptor set `data`. vdyn's own set (every
 /// log vdyn writes) is decoded once per process; another one (another version's) is
 /// decoded with prost-reflect, whose panics on some malformed sets are caught and
-/// reported, and must have the shape of a run schema: at most [`MAX_FIELDS`] fields per
+/// reported ([`decode_quietly`]), and must have the shape of a run schema: at most [`MAX_FIELDS`] fields per
 /// type and message types nested at most [`MAX_DEPTH`] deep (so no recursive type): what
 /// a message decodes into is then bounded by its bytes times [`MAX_FIELDS`].
 fn run_message_type(name: &str, data: &[u8]) -> Result<MessageDescriptor, String> {
@@ -244,8 +244,8 @@ fn run_message_type(name: &str, data: &[u8]) -> Result<MessageDescriptor, String
         })
         .clone()
     } else {
-        std::panic::catch_unwind(|| DescriptorPool::decode(data))
-            .map_err(|_| "not a valid protobuf descriptor set (the decoder failed)".to_string())?
+        decode_quietly(data)
+            .ok_or_else(|| "not a valid protobuf descriptor set (the decoder failed)".to_string())?
             .map_err(|e| format!("not a protobuf descriptor set: {e}"))?
     };
     let m = pool
@@ -253,6 +253,31 @@ fn run_message_type(name: &str, data: &[u8]) -> Result<MessageDescriptor, String
         .ok_or_else(|| "its descriptor set has no message of that name".to_string())?;
     check_shape(&m, 1, &mut BTreeMap::new())?;
     Ok(m)
+}
+
+thread_local! {
+    /// Set while this thread decodes a file's descriptor set ([`decode_quietly`]).
+    static QUIET: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// `DescriptorPool::decode`, with a panic inside it (prost-reflect 0.16 panics while
+/// describing some errors of malformed sets) caught and not printed: `None` then. The
+/// process' panic hook is wrapped once to stay silent on this thread during the call
+/// only; every other panic is reported as before.
+fn decode_quietly(data: &[u8]) -> Option<Result<DescriptorPool, prost_reflect::DescriptorError>> {
+    static HOOK: std::sync::Once = std::sync::Once::new();
+    HOOK.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !QUIET.with(|q| q.get()) {
+                previous(info)
+            }
+        }));
+    });
+    QUIET.with(|q| q.set(true));
+    let r = std::panic::catch_unwind(|| DescriptorPool::decode(data));
+    QUIET.with(|q| q.set(false));
+    r.ok()
 }
 
 /// `checked`: the types found to fit, each with the deepest level it was checked at (it
