@@ -93,7 +93,7 @@ struct Cli {
     #[arg(long)]
     schur: bool,
     /// The log's message encoding: protobuf (the schemas in the file, `proto/flexvd.proto`;
-    /// 0.77 of the JSON file's size, faster to write) or json (text, e.g. for `mcap cat`).
+    /// 0.77 of the JSON file's size, faster to write) or json (text, for JSON tools).
     /// Both carry the same values and are read by vpost, Foxglove and the Python `mcap`
     /// readers (docs/mcap-channels.md).
     #[arg(long, value_enum, default_value_t = Encoding::Protobuf)]

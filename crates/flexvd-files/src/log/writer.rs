@@ -239,7 +239,7 @@ pub struct LogWriter {
 /// The channels' message encoding (docs/mcap-channels.md, "Encodings").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum LogEncoding {
-    /// Compact JSON, the channels' schemas JSON Schema: readable as text (`mcap cat`).
+    /// Compact JSON, the channels' schemas JSON Schema: readable as text by any JSON tool.
     Json,
     /// Protobuf (`proto/flexvd.proto`): 0.4 of the JSON's bytes before compression (0.77
     /// after), cheaper to write and to compress, lossless for every `f64`. vdyn's
