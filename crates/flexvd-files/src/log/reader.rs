@@ -233,9 +233,10 @@ const MAX_DEPTH: usize = 4;
 /// The message type `name` of a run schema's descriptor set `data`. vdyn's own set (every
 /// log vdyn writes) is decoded once per process; another one (another version's) is
 /// decoded with prost-reflect, whose panics on some malformed sets are caught and
-/// reported ([`decode_quietly`]), and must have the shape of a run schema: at most [`MAX_FIELDS`] fields per
-/// type and message types nested at most [`MAX_DEPTH`] deep (so no recursive type): what
-/// a message decodes into is then bounded by its bytes times [`MAX_FIELDS`].
+/// reported ([`decode_quietly`]), and must have the shape of a run schema: at most
+/// [`MAX_FIELDS`] fields per type and message types nested at most [`MAX_DEPTH`] deep (so
+/// no recursive type): what a message decodes into is then bounded by its bytes times
+/// [`MAX_FIELDS`].
 fn run_message_type(name: &str, data: &[u8]) -> Result<MessageDescriptor, String> {
     static OURS: std::sync::OnceLock<DescriptorPool> = std::sync::OnceLock::new();
     let pool = if data == proto::DESCRIPTOR_SET {
