@@ -57,7 +57,10 @@ pub fn joint_kinematics(model: &Model, data: &mut Data) {
 /// [`joint_kinematics`] and [`constraints`] for new rates `data.qdot` at the positions of
 /// their last call: the joints' markers' rates ([`crate::body::BodyDynamics::marker_rates`])
 /// and the joints' `phi_dot` and `gamma`; the same values as the two calls, for less (no
-/// Jacobian is recomputed). For the projection's velocity stage.
+/// Jacobian is recomputed). For the projection's velocity stage. Precondition: the last
+/// evaluation of the joints' markers was a full one ([`joint_kinematics`]) at the current
+/// `data.q`; only `data.qdot` changed since (`BodyDynamics::marker_rates` reads the
+/// position-level fields it left).
 pub(crate) fn joint_rates(model: &Model, data: &mut Data) {
     data.joints_at_valid = false;
     for k in 0..model.markers.len() {

@@ -323,6 +323,7 @@ mod tests {
                     assert_eq!(bits(&ja.phi), bits(&jb.phi));
                     assert_eq!(bits(&ja.phi_dot), bits(&jb.phi_dot));
                     assert_eq!(bits(ja.jac_i.as_slice()), bits(jb.jac_i.as_slice()));
+                    assert_eq!(bits(ja.jac_j.as_slice()), bits(jb.jac_j.as_slice()));
                     assert_eq!(bits(&ja.gamma), bits(&jb.gamma));
                 }
                 // After a velocity correction only the rates were re-evaluated
