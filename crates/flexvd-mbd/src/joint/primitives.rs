@@ -8,10 +8,9 @@ use crate::marker::MarkerState;
 
 /// `Phi = r_j - r_i` (3 rows starting at `row`); `gamma = -(conv_j - conv_i)`.
 pub fn point(mi: &MarkerState, mj: &MarkerState, row: usize, out: &mut JointState) {
+    point_rates(mi, mj, row, out);
     for k in 0..3 {
         out.phi[row + k] = mj.position[k] - mi.position[k];
-        out.phi_dot[row + k] = mj.velocity[k] - mi.velocity[k];
-        out.gamma[row + k] = -(mj.conv_pos[k] - mi.conv_pos[k]);
         for c in 0..mi.jac_pos.ncols() {
             out.jac_i[(row + k, c)] = -mi.jac_pos[(k, c)];
         }
@@ -31,13 +30,10 @@ pub fn dot(
     row: usize,
     out: &mut JointState,
 ) {
+    dot_rates(mi, ai, mj, bj, row, out);
     let a = &mi.axes[ai];
     let b = &mj.axes[bj];
-    let ad = &mi.axes_dot[ai];
-    let bd = &mj.axes_dot[bj];
     out.phi[row] = a.dot(b);
-    out.phi_dot[row] = ad.dot(b) + a.dot(bd);
-    out.gamma[row] = -(mi.conv_axes[ai].dot(b) + a.dot(&mj.conv_axes[bj]) + 2.0 * ad.dot(bd));
     let ja = &mi.jac_axes[ai];
     for c in 0..ja.ncols() {
         out.jac_i[(row, c)] = b[0] * ja[(0, c)] + b[1] * ja[(1, c)] + b[2] * ja[(2, c)];
