@@ -15,13 +15,13 @@
 use crate::entities::SceneBuilder;
 use crate::epoch::{self, Epoch};
 use crate::error::{FoxgloveError, Result};
+use flexvd_files::log::PositionedFile;
 use flexvd_post::run_log::RunLog;
 use flexvd_post::scene::FrameModel;
 use foxglove::Encode;
 use foxglove::messages::{FrameTransform, SceneUpdate};
 use mcap::records::{MessageHeader, Metadata, Record};
 use std::collections::BTreeMap;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 pub const TOPIC_TF: &str = "/tf";
@@ -51,7 +51,7 @@ pub struct SceneSummary {
     pub bytes: u64,
 }
 
-type Writer = mcap::Writer<BufWriter<std::fs::File>>;
+type Writer = mcap::Writer<PositionedFile>;
 
 struct SceneChannels {
     tf: u16,
@@ -174,7 +174,7 @@ pub fn write_scene_log(
         .chunk_size(Some(CHUNK_SIZE))
         .profile("")
         .library(format!("flexvd-foxglove {}", env!("CARGO_PKG_VERSION")))
-        .create(BufWriter::new(file))
+        .create(PositionedFile::new(file).map_err(wio)?)
         .map_err(werr)?;
 
     // A killed run's log ends without a footer: read what is complete, as RunLog did.

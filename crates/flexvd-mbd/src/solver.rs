@@ -973,7 +973,7 @@ impl Stepper {
         let locate = model.settings.integrator.restart_on_regime_change
             && model.settings.integrator.locate_events;
         if locate {
-            self.adams_start.copy_state_from(&self.adams);
+            self.adams_start.copy_step_state_from(&self.adams);
         }
         let mut sys = MbdSystem::new(model, &mut self.data, model.settings.integrator.drift);
         let r = self.adams.step(&mut sys);
@@ -1022,7 +1022,7 @@ impl Stepper {
         // The interpolant of a step across the discontinuity carries the new law's
         // derivative at t1 back into [t0, b]: roll back to t0 and integrate to b with the
         // old law only (steps limited to end at b), then restart from that solution.
-        self.adams.copy_state_from(&self.adams_start);
+        self.adams.copy_step_state_from(&self.adams_start);
         let start = std::time::Instant::now();
         let end_tol = 4.0 * f64::EPSILON * b.abs().max(1.0);
         while self.adams.t() < b - end_tol {

@@ -225,3 +225,59 @@ fn dense_output_is_as_accurate_as_the_steps() {
     // Global error at rtol 1e-10 over 10 s is ~1e-9; the interpolant is of the same order.
     assert!(err < 1e-8, "{err}");
 }
+
+/// The event location's rollback: a snapshot of only the difference columns the next step
+/// can touch (`copy_step_state_from`), taken before a step and copied back after it, puts
+/// the integrator where a full copy does, bit for bit: the next 40 steps (through order
+/// changes on the eccentric orbit) and the interpolant agree exactly. The snapshots start
+/// from another run's state, so a column left stale would show.
+#[test]
+fn a_step_snapshot_rolls_back_exactly_as_a_full_copy() {
+    let settings = AdamsSettings {
+        rtol: 1e-10,
+        atol: 1e-10,
+        max_order: 12,
+        h_initial: 0.01,
+        ..Default::default()
+    };
+    let other = |steps: usize| {
+        let mut b = Adams::new(4, settings.clone());
+        b.init(0.0, &kepler_y0(0.2));
+        for _ in 0..steps {
+            b.step(&mut Kepler).unwrap();
+        }
+        b
+    };
+    let mut a = Adams::new(4, settings.clone());
+    a.init(0.0, &kepler_y0(0.8));
+    let mut orders = std::collections::BTreeSet::new();
+    for step in 0..300 {
+        let mut full = other(30);
+        let mut part = other(30);
+        full.copy_state_from(&a);
+        part.copy_step_state_from(&a);
+        a.step(&mut Kepler).unwrap();
+        orders.insert(a.last_step().order);
+        if step % 10 != 0 {
+            continue;
+        }
+        let (mut from_full, mut from_part) = (a.clone(), a.clone());
+        from_full.copy_state_from(&full);
+        from_part.copy_step_state_from(&part);
+        for _ in 0..40 {
+            let (sf, sp) = (
+                from_full.step(&mut Kepler).unwrap(),
+                from_part.step(&mut Kepler).unwrap(),
+            );
+            assert_eq!((sf.t, sf.h, sf.order), (sp.t, sp.h, sp.order));
+            assert_eq!(from_full.y(), from_part.y());
+            let tm = from_full.t() - 0.5 * sf.h;
+            let (mut yf, mut yp) = ([0.0; 4], [0.0; 4]);
+            from_full.interpolate(tm, &mut yf);
+            from_part.interpolate(tm, &mut yp);
+            assert_eq!(yf, yp);
+        }
+    }
+    // The comparison covered low and high orders.
+    assert!(orders.len() >= 5, "orders used: {orders:?}");
+}

@@ -8,6 +8,7 @@ pub mod channels;
 pub mod error;
 pub mod proto;
 pub mod reader;
+pub mod sink;
 pub mod writer;
 
 pub use channels::{
@@ -16,4 +17,5 @@ pub use channels::{
 };
 pub use error::LogError;
 pub use reader::{LogContents, ReadLimits, read_log, read_log_bytes};
+pub use sink::PositionedFile;
 pub use writer::{DeferredSample, FLUSH_EVERY, LogEncoding, LogWriter, Messages, partial_path};

@@ -28,13 +28,13 @@
 use super::channels::{CHANNELS, Channel, RunStatus};
 use super::error::LogError;
 use super::proto;
+use super::sink::PositionedFile;
 use mcap::records::{MessageHeader, Metadata};
 use serde::Serialize;
 use serde_json::json;
 use std::any::Any;
 use std::collections::BTreeMap;
 use std::fs::{File, OpenOptions};
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::thread::JoinHandle;
@@ -60,7 +60,7 @@ pub const HAND_OVER_EVERY: usize = 8;
 /// them back allocates no more after its first batches.
 pub const SPARE_SAMPLES: usize = QUEUED_SAMPLES + 2 * HAND_OVER_EVERY + 1;
 
-type McapWriter = mcap::Writer<BufWriter<File>>;
+type McapWriter = mcap::Writer<PositionedFile>;
 
 /// One output sample handed to the writer thread unencoded: it owns a copy of the numbers
 /// its messages need and encodes them there ([`LogWriter::put_sample`]).
@@ -318,7 +318,7 @@ impl LogWriter {
             .chunk_size(Some(CHUNK_SIZE))
             .profile("")
             .library(library)
-            .create(BufWriter::new(f))
+            .create(PositionedFile::new(f).map_err(io("cannot write", &partial))?)
             .map_err(err)?;
         let mut channels = [0u16; CHANNELS.len()];
         for (k, ch) in CHANNELS.into_iter().enumerate() {

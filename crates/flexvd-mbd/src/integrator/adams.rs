@@ -139,12 +139,34 @@ impl Adams {
     /// Copy `other`'s integration state (everything but the statistics) into `self`
     /// without allocating: a snapshot to roll a step back to.
     pub fn copy_state_from(&mut self, o: &Adams) {
+        self.phi.copy_from_slice(&o.phi);
+        self.copy_all_but_phi(o);
+    }
+
+    /// As [`Self::copy_state_from`] for a snapshot that only the next step can change: the
+    /// difference columns of `phi` beyond `max(k, kold) + 2` are left as they are. A step
+    /// at order `k` reads columns `1..=k + 1` and writes up to `k + 2` before it reads that
+    /// one, its retries lower `k`, and the interpolant reads `1..=kold + 1`: so a snapshot
+    /// taken just before a step and copied back just after it (the event location's
+    /// rollback) restores the state bit for bit (one column more than needed is copied, as
+    /// a margin; test `a_step_snapshot_rolls_back_exactly_as_a_full_copy`, which fails with
+    /// `max(k, kold)`), and copies a third to a half of `phi` instead of all 16 columns
+    /// (the per-step snapshot was ~3 % of the ride run). Not for rolling back over several
+    /// steps: their higher orders write columns this leaves.
+    pub fn copy_step_state_from(&mut self, o: &Adams) {
+        let n = self.n;
+        let last = (o.k.max(o.kold) + 2).min(self.phi.len() / n - 1);
+        let used = (last + 1) * n;
+        self.phi[..used].copy_from_slice(&o.phi[..used]);
+        self.copy_all_but_phi(o);
+    }
+
+    fn copy_all_but_phi(&mut self, o: &Adams) {
         self.x = o.x;
         self.y.copy_from_slice(&o.y);
         self.yp.copy_from_slice(&o.yp);
         self.p.copy_from_slice(&o.p);
         self.wt.copy_from_slice(&o.wt);
-        self.phi.copy_from_slice(&o.phi);
         self.psi = o.psi;
         self.alpha = o.alpha;
         self.beta = o.beta;
