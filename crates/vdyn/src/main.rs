@@ -80,8 +80,9 @@ struct Cli {
     /// Take the Adams steps and evaluate the output samples on one thread. By default,
     /// on a machine with three cores or more, the steps run on a thread of their own
     /// beside the samples' evaluation and the log's writer thread (the same results bit
-    /// for bit); with two cores the three threads would share them and the run is
-    /// faster on one (measured: 37 against 41 ms for the paper run), and a sweep that
+    /// for bit); with two cores the run is faster on one (measured for the paper run: 37
+    /// against 41 ms with JSON logs, 27-28 against 30-31 ms with protobuf ones, and 30-35
+    /// ms with the log written on the samples' thread instead of a third), and a sweep that
     /// already runs one job per core gains nothing from the second thread.
     #[arg(long)]
     serial: bool,
