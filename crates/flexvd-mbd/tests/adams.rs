@@ -281,3 +281,17 @@ fn a_step_snapshot_rolls_back_exactly_as_a_full_copy() {
     // The comparison covered low and high orders.
     assert!(orders.len() >= 5, "orders used: {orders:?}");
 }
+
+/// A system without coordinates has no difference columns: its snapshot copies the scalar
+/// state and nothing else (the column count was once `phi.len() / n`, a division by zero).
+#[test]
+fn a_step_snapshot_of_a_system_without_coordinates_copies_its_time() {
+    let mut a = Adams::new(0, AdamsSettings::default());
+    a.init(1.5, &[]);
+    let mut b = Adams::new(0, AdamsSettings::default());
+    b.copy_step_state_from(&a);
+    assert_eq!(b.t(), 1.5);
+    assert_eq!(b.planned_step(), a.planned_step());
+    b.copy_state_from(&a);
+    assert_eq!(b.t(), 1.5);
+}

@@ -155,8 +155,10 @@ impl Adams {
     /// steps: their higher orders write columns this leaves.
     pub fn copy_step_state_from(&mut self, o: &Adams) {
         let n = self.n;
-        let last = (o.k.max(o.kold) + 2).min(self.phi.len() / n - 1);
-        let used = (last + 1) * n;
+        // `n = 0` (a system without coordinates) has no columns to copy.
+        let columns = self.phi.len().checked_div(n).unwrap_or(0);
+        let last = (o.k.max(o.kold) + 2).min(columns.saturating_sub(1));
+        let used = ((last + 1) * n).min(self.phi.len());
         self.phi[..used].copy_from_slice(&o.phi[..used]);
         self.copy_all_but_phi(o);
     }
