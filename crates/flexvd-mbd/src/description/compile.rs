@@ -120,7 +120,64 @@ fn frame(z: Vector3<f64>) -> Matrix3<f64> {
     Matrix3::from_columns(&[x, z.cross(&x), z])
 }
 
+/// Check `d` and compile it into a [`Model`]: the settings and names first, then the
+/// bodies, markers, joints and springs in turn (each check names the field it rejects).
 pub fn compile(d: &ModelDescription) -> R<Model> {
+    check_settings(d)?;
+    check_names(d)?;
+    let mut b = ModelBuilder::new(&d.name);
+    let poses = add_bodies(d, &mut b)?;
+    let markers = add_markers(d, &mut b, &poses)?;
+    add_joints(d, &mut b, &markers)?;
+    let springs = check_springs(d, &markers)?;
+    check_equilibrium_hold(d, &poses)?;
+    // Free lengths default to the initial marker distance: evaluate the initial geometry.
+    let settings = Settings {
+        integrator: d.integrator.clone(),
+        output: d.output.clone(),
+        run: d.run.clone(),
+        equilibrium_hold: d.equilibrium_hold.clone(),
+    };
+    b.settings(settings);
+    if let Some(g) = d.gravity {
+        finite("gravity", &g)?;
+        b.add_force(Box::new(Gravity {
+            name: "gravity".into(),
+            g: Vector3::from_column_slice(&g),
+        }));
+    }
+    let probe = b_markers_snapshot(d, &poses)?;
+    for (i, mi, mj) in springs {
+        let sp = &d.springs[i];
+        let free_length = sp
+            .free_length
+            .unwrap_or_else(|| (probe[mj] - probe[mi]).norm());
+        b.add_force(Box::new(SpringDamper {
+            name: sp.name.clone(),
+            marker_i: mi,
+            marker_j: mj,
+            free_length,
+            preload: sp.preload,
+            characteristic: PiecewiseLinear {
+                stiffness: sp.stiffness,
+                jounce: sp.jounce.unwrap_or(f64::INFINITY),
+                rebound: sp.rebound.unwrap_or(f64::INFINITY),
+                jounce_factor: sp.jounce_factor,
+                rebound_factor: sp.rebound_factor,
+            },
+            damping: sp.damping,
+        }));
+    }
+    Ok(b.build())
+}
+
+/// Each body's index, initial position and rotation matrix, by name.
+type Poses = HashMap<String, (usize, Vector3<f64>, Matrix3<f64>)>;
+/// Each marker's index and whether it has an axis, by name.
+type Markers = HashMap<String, (usize, bool)>;
+
+/// The integrator's tolerances and order, the output rate and the end time.
+fn check_settings(d: &ModelDescription) -> R<()> {
     let s = &d.integrator;
     if !(s.rtol > 0.0 && s.rtol < 1.0) {
         return err(
@@ -155,6 +212,11 @@ pub fn compile(d: &ModelDescription) -> R<Model> {
             format!("value {} must be a positive time in s", d.run.t_end),
         );
     }
+    Ok(())
+}
+
+/// Names unique per kind; `ground` reserved.
+fn check_names(d: &ModelDescription) -> R<()> {
     unique("body", d.bodies.iter().map(|b| b.name.as_str()), "bodies")?;
     unique(
         "marker",
@@ -179,7 +241,11 @@ pub fn compile(d: &ModelDescription) -> R<Model> {
         );
     }
 
-    let mut b = ModelBuilder::new(&d.name);
+    Ok(())
+}
+
+/// The rigid bodies (mass, inertia, initial pose and velocities checked).
+fn add_bodies(d: &ModelDescription, b: &mut ModelBuilder) -> R<Poses> {
     let mut poses = HashMap::new();
     for (i, body) in d.bodies.iter().enumerate() {
         let p = format!("bodies[{i}]");
@@ -232,6 +298,11 @@ pub fn compile(d: &ModelDescription) -> R<Model> {
         );
     }
 
+    Ok(poses)
+}
+
+/// The markers on their bodies (or ground), positions and axes in the body frame.
+fn add_markers(d: &ModelDescription, b: &mut ModelBuilder, poses: &Poses) -> R<Markers> {
     let mut markers = HashMap::new();
     for (i, m) in d.markers.iter().enumerate() {
         let p = format!("markers[{i}]");
@@ -306,26 +377,37 @@ pub fn compile(d: &ModelDescription) -> R<Model> {
         });
         markers.insert(m.name.clone(), (idx, axis.is_some()));
     }
-    let marker_names = || {
-        d.markers
-            .iter()
-            .map(|m| m.name.as_str())
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let find = |path: String, name: &str| -> R<(usize, bool)> {
-        markers.get(name).copied().ok_or((
+    Ok(markers)
+}
+
+/// A marker by name, or the error at `path` listing the markers there are.
+fn find_marker(
+    d: &ModelDescription,
+    markers: &Markers,
+    path: String,
+    name: &str,
+) -> R<(usize, bool)> {
+    markers.get(name).copied().ok_or_else(|| {
+        (
             path,
             format!(
                 "unknown marker '{name}' (expected one of: {})",
-                marker_names()
+                d.markers
+                    .iter()
+                    .map(|m| m.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ),
-        ))
-    };
+        )
+    })
+}
+
+/// The joints between two markers on different bodies (revolute joints need axes).
+fn add_joints(d: &ModelDescription, b: &mut ModelBuilder, markers: &Markers) -> R<()> {
     for (i, j) in d.joints.iter().enumerate() {
         let p = format!("joints[{i}]");
-        let (mi, ai) = find(format!("{p}.marker_i"), &j.marker_i)?;
-        let (mj, aj) = find(format!("{p}.marker_j"), &j.marker_j)?;
+        let (mi, ai) = find_marker(d, markers, format!("{p}.marker_i"), &j.marker_i)?;
+        let (mj, aj) = find_marker(d, markers, format!("{p}.marker_j"), &j.marker_j)?;
         let kind = match j.kind {
             JointKindDescription::Spherical => JointKind::Spherical,
             JointKindDescription::Revolute => JointKind::Revolute,
@@ -351,11 +433,16 @@ pub fn compile(d: &ModelDescription) -> R<Model> {
         }
         b.add_joint(&j.name, kind, mi, mj);
     }
+    Ok(())
+}
+
+/// The springs' markers and parameters; `(spring, marker_i, marker_j)` for each.
+fn check_springs(d: &ModelDescription, markers: &Markers) -> R<Vec<(usize, usize, usize)>> {
     let mut springs = vec![];
     for (i, sp) in d.springs.iter().enumerate() {
         let p = format!("springs[{i}]");
-        let (mi, _) = find(format!("{p}.marker_i"), &sp.marker_i)?;
-        let (mj, _) = find(format!("{p}.marker_j"), &sp.marker_j)?;
+        let (mi, _) = find_marker(d, markers, format!("{p}.marker_i"), &sp.marker_i)?;
+        let (mj, _) = find_marker(d, markers, format!("{p}.marker_j"), &sp.marker_j)?;
         for (f, v) in [
             ("stiffness", sp.stiffness),
             ("damping", sp.damping),
@@ -404,6 +491,11 @@ pub fn compile(d: &ModelDescription) -> R<Model> {
         }
         springs.push((i, mi, mj));
     }
+    Ok(springs)
+}
+
+/// The bodies the static equilibrium holds exist.
+fn check_equilibrium_hold(d: &ModelDescription, poses: &Poses) -> R<()> {
     if d.equilibrium_hold
         .iter()
         .any(|h| !poses.contains_key(&h.body))
@@ -418,44 +510,7 @@ pub fn compile(d: &ModelDescription) -> R<Model> {
             format!("unknown body '{}'", d.equilibrium_hold[i].body),
         );
     }
-    // Free lengths default to the initial marker distance: evaluate the initial geometry.
-    let settings = Settings {
-        integrator: d.integrator.clone(),
-        output: d.output.clone(),
-        run: d.run.clone(),
-        equilibrium_hold: d.equilibrium_hold.clone(),
-    };
-    b.settings(settings);
-    if let Some(g) = d.gravity {
-        finite("gravity", &g)?;
-        b.add_force(Box::new(Gravity {
-            name: "gravity".into(),
-            g: Vector3::from_column_slice(&g),
-        }));
-    }
-    let probe = b_markers_snapshot(d, &poses)?;
-    for (i, mi, mj) in springs {
-        let sp = &d.springs[i];
-        let free_length = sp
-            .free_length
-            .unwrap_or_else(|| (probe[mj] - probe[mi]).norm());
-        b.add_force(Box::new(SpringDamper {
-            name: sp.name.clone(),
-            marker_i: mi,
-            marker_j: mj,
-            free_length,
-            preload: sp.preload,
-            characteristic: PiecewiseLinear {
-                stiffness: sp.stiffness,
-                jounce: sp.jounce.unwrap_or(f64::INFINITY),
-                rebound: sp.rebound.unwrap_or(f64::INFINITY),
-                jounce_factor: sp.jounce_factor,
-                rebound_factor: sp.rebound_factor,
-            },
-            damping: sp.damping,
-        }));
-    }
-    Ok(b.build())
+    Ok(())
 }
 
 /// Initial inertial positions of all markers.
