@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# What bounds vdyn's Adams steps (docs/vdyn-performance.md, "Eighth round"): the steps of
+# the paper run (4 and 20 modes) and of the 20 s class C ride at four tolerances, and the
+# mean step before and after the bump against the highest natural frequency of the
+# linearized vehicle (`vdyn --linear`). A step that follows 1 / omega_max, and barely
+# lengthens when the tolerance is loosened 1000x, is bound by the explicit formulas'
+# stability; one that doubles is bound by accuracy. Step counts and sizes do not depend
+# on the machine's load; the script takes about a minute. Prints one Markdown table.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release -q -p fe-prep -p vdyn -p vpost
+bin=target/release
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+
+"$bin/fe-prep" -q --out "$work/m4.modes"
+"$bin/fe-prep" -q --modes 20 --out "$work/m20.modes"
+
+steps() { # vdyn arguments... -> the step count of the run
+  "$bin/vdyn" "$@" -o "$work/x.mcap" 2>&1 | sed -n 's/.* \([0-9]*\) steps,.*/\1/p'
+}
+fmax() { # vdyn arguments... -> the highest natural frequency [Hz] at static equilibrium
+  "$bin/vdyn" "$@" --linear 2>&1 | awk '$1 ~ /^[0-9.]+$/ && $2 ~ /^[0-9.]+$/ {if ($1 > m) m = $1} END {print m}'
+}
+
+echo "machine-independent (step counts); $(date -u +%F)"
+echo
+echo "| case | f_max [Hz] | steps at rtol 1e-7 / 1e-6 / 1e-5 / 1e-4 (atol rtol/100) | 1e-7 over 1e-4 | mean step 0.5-2.9 s [ms] (h omega_max, order) | mean step 3.1-4 s [ms] (h omega_max, order) |"
+echo "|---|---|---|---|---|---|"
+for c in "paper, 4 modes|--modes-file $work/m4.modes" \
+         "paper, 20 modes|--modes-file $work/m20.modes --modes 20" \
+         "20 s class C ride, 4 modes|--modes-file $work/m4.modes --vehicle fixtures/dune-buggy-iso-c.toml"; do
+  name=${c%%|*}
+  read -r -a args <<< "${c#*|}"
+  f=$(fmax "${args[@]}")
+  counts=()
+  for tol in 1e-7:1e-9 1e-6:1e-8 1e-5:1e-7 1e-4:1e-6; do
+    counts+=("$(steps "${args[@]}" --rtol "${tol%%:*}" --atol "${tol#*:}")")
+  done
+  "$bin/vdyn" -q "${args[@]}" -o "$work/run.mcap"
+  "$bin/vpost" -q --log "$work/run.mcap" --modes-file "${args[1]}" --csv -o "$work/csv" > /dev/null
+  python3 - "$name" "$f" "${counts[*]}" "$work/csv/run.csv" <<'PY'
+import csv, math, sys
+name, f, counts, path = sys.argv[1], float(sys.argv[2]), sys.argv[3].split(), sys.argv[4]
+rows = [(float(r["t_s"]), float(r["step_size_s"]), int(float(r["order"]))) for r in csv.DictReader(open(path))]
+w = 2 * math.pi * f
+def phase(a, b):
+    hs = [(h, k) for t, h, k in rows if a <= t < b and h > 0]
+    if not hs:
+        return "-"
+    h = sum(x for x, _ in hs) / len(hs)
+    orders = sorted({k for _, k in hs}, key=lambda k: -sum(1 for _, o in hs if o == k))[:2]
+    return f"{h * 1e3:.2f} ({h * w:.2f}, {'-'.join(map(str, sorted(orders)))})"
+t_end = rows[-1][0]
+# The ride has no bump: its two columns are its first and second halves.
+a, b = ((0.5, 2.9), (3.1, 4.01)) if t_end <= 4.01 else ((0.5, t_end / 2), (t_end / 2, t_end + 1))
+ratio = int(counts[0]) / int(counts[-1])
+print(f"| {name} | {f:.1f} | {' / '.join(counts)} | {ratio:.2f} | {phase(*a)} | {phase(*b)} |")
+PY
+done
