@@ -16,11 +16,26 @@ trap 'rm -rf "$work"' EXIT
 "$bin/fe-prep" -q --out "$work/m4.modes"
 "$bin/fe-prep" -q --modes 20 --out "$work/m20.modes"
 
+vdyn_out() { # vdyn arguments... -> its stdout and stderr (stops the script if it fails)
+  local out
+  if ! out=$("$bin/vdyn" "$@" 2>&1); then
+    echo "bench-steps: vdyn $* failed:" >&2
+    echo "$out" >&2
+    exit 1
+  fi
+  echo "$out"
+}
 steps() { # vdyn arguments... -> the step count of the run
-  "$bin/vdyn" "$@" -o "$work/x.mcap" 2>&1 | sed -n 's/.* \([0-9]*\) steps,.*/\1/p'
+  local out n
+  out=$(vdyn_out "$@" -o "$work/x.mcap") || exit 1
+  n=$(sed -n 's/.* \([0-9]*\) steps,.*/\1/p' <<< "$out")
+  [ -n "$n" ] || { echo "bench-steps: no step count in vdyn's summary for: $*" >&2; exit 1; }
+  echo "$n"
 }
 fmax() { # vdyn arguments... -> the highest natural frequency [Hz] at static equilibrium
-  "$bin/vdyn" "$@" --linear 2>&1 | awk '$1 ~ /^[0-9.]+$/ && $2 ~ /^[0-9.]+$/ {if ($1 > m) m = $1} END {print m}'
+  local out
+  out=$(vdyn_out "$@" --linear) || exit 1
+  awk '$1 ~ /^[0-9.]+$/ && $2 ~ /^[0-9.]+$/ {if ($1 > m) m = $1} END {print m}' <<< "$out"
 }
 
 echo "machine-independent (step counts); $(date -u +%F)"
@@ -35,7 +50,8 @@ for c in "paper, 4 modes|--modes-file $work/m4.modes" \
   f=$(fmax "${args[@]}")
   counts=()
   for tol in 1e-7:1e-9 1e-6:1e-8 1e-5:1e-7 1e-4:1e-6; do
-    counts+=("$(steps "${args[@]}" --rtol "${tol%%:*}" --atol "${tol#*:}")")
+    n=$(steps "${args[@]}" --rtol "${tol%%:*}" --atol "${tol#*:}")
+    counts+=("$n")
   done
   "$bin/vdyn" -q "${args[@]}" -o "$work/run.mcap"
   "$bin/vpost" -q --log "$work/run.mcap" --modes-file "${args[1]}" --csv -o "$work/csv" > /dev/null
