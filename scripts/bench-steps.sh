@@ -5,7 +5,11 @@
 # linearized vehicle (`vdyn --linear`). A step that follows 1 / omega_max, and barely
 # lengthens when the tolerance is loosened 1000x, is bound by the explicit formulas'
 # stability; one that doubles is bound by accuracy. Step counts and sizes do not depend
-# on the machine's load; the script takes about a minute. Prints one Markdown table.
+# on the machine's load; the script takes about a minute and a half. Prints two Markdown
+# tables; the second ("Ninth round") splits the paper run's steps by phase, sets the
+# mean steps beside the stability limits `vdyn --linear` prints for the orders the run
+# uses, and caps the order: on the flat road the step sits at the low orders' limit
+# (stability), after the bump fewer orders cost more steps (accuracy binds too).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release -q -p fe-prep -p vdyn -p vpost
@@ -31,6 +35,11 @@ steps() { # vdyn arguments... -> the step count of the run
   n=$(sed -n 's/.* \([0-9]*\) steps,.*/\1/p' <<< "$out")
   [ -n "$n" ] || { echo "bench-steps: no step count in vdyn's summary for: $*" >&2; exit 1; }
   echo "$n"
+}
+limits() { # vdyn arguments... -> the 12 step limits [ms] of orders 1..12 (`--linear`)
+  local out
+  out=$(vdyn_out "$@" --linear) || exit 1
+  awk '$1 == "h" && $2 == "[ms]" {for (i = 3; i <= NF; i++) printf "%s ", $i}' <<< "$out"
 }
 fmax() { # vdyn arguments... -> the highest natural frequency [Hz] at static equilibrium
   local out
@@ -72,5 +81,35 @@ t_end = rows[-1][0]
 a, b = ((0.5, 2.9), (3.1, 4.01)) if t_end <= 4.01 else ((0.5, t_end / 2), (t_end / 2, t_end + 1))
 ratio = int(counts[0]) / int(counts[-1])
 print(f"| {name} | {f:.1f} | {' / '.join(counts)} | {ratio:.2f} | {phase(*a)} | {phase(*b)} |")
+PY
+done
+
+echo
+echo "| paper run | steps 0-0.5 / 0.5-2.9 / 2.9-3.1 / 3.1-4 s (sum of dt / h) | mean step 0.5-2.9 s [ms] against the order 2 / 3 limit | mean step 3.1-4 s [ms] against the order 7 / 8 limit | steps at max order 12 / 8 / 6 / 4 |"
+echo "|---|---|---|---|---|"
+for c in "4 modes|--modes-file $work/m4.modes" \
+         "20 modes|--modes-file $work/m20.modes --modes 20"; do
+  name=${c%%|*}
+  read -r -a args <<< "${c#*|}"
+  lim=$(limits "${args[@]}")
+  capped=()
+  for k in 12 8 6 4; do
+    capped+=("$(steps "${args[@]}" --max-order "$k")")
+  done
+  "$bin/vdyn" -q "${args[@]}" -o "$work/run.mcap"
+  "$bin/vpost" -q --log "$work/run.mcap" --modes-file "${args[1]}" --csv -o "$work/csv" > /dev/null
+  python3 - "$name" "$lim" "${capped[*]}" "$work/csv/run.csv" <<'PY'
+import csv, sys
+name, lim, capped, path = sys.argv[1], [float(x) for x in sys.argv[2].split()], sys.argv[3].split(), sys.argv[4]
+rows = [(float(r["t_s"]), float(r["step_size_s"])) for r in csv.DictReader(open(path))]
+dt = rows[1][0] - rows[0][0]
+def steps(a, b):
+    return sum(dt / h for t, h in rows if a <= t < b and h > 0)
+def mean(a, b):
+    hs = [h for t, h in rows if a <= t < b and h > 0]
+    return 1e3 * sum(hs) / len(hs)
+phases = " / ".join(f"{steps(a, b):.0f}" for a, b in [(0, 0.5), (0.5, 2.9), (2.9, 3.1), (3.1, 4.01)])
+print(f"| {name} | {phases} | {mean(0.5, 2.9):.2f} against {lim[1]:.2f} / {lim[2]:.2f} | "
+      f"{mean(3.1, 4.01):.2f} against {lim[6]:.2f} / {lim[7]:.2f} | {' / '.join(capped)} |")
 PY
 done

@@ -295,3 +295,88 @@ fn a_step_snapshot_of_a_system_without_coordinates_copies_its_time() {
     b.copy_state_from(&a);
     assert_eq!(b.t(), 1.5);
 }
+
+/// One damped mode about a non-zero rest point, `x'' + 2 zeta omega x' + omega^2 (x - 1)
+/// = 0`: once the transient has decayed below the tolerance, only round-off excites the
+/// mode, as on the paper vehicle's flat road.
+struct Mode {
+    omega: f64,
+    zeta: f64,
+}
+impl OdeSystem for Mode {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Failure> {
+        dy[0] = y[1];
+        dy[1] = -2.0 * self.zeta * self.omega * y[1] - self.omega * self.omega * (y[0] - 1.0);
+        Ok(())
+    }
+}
+
+/// Mean `h omega` and the order histogram (index = order) of the steps of the mode at
+/// rest: after the decay, over 400 / omega (~64 periods of the mode).
+fn steps_at_rest(omega: f64, zeta: f64, rtol: f64) -> (f64, [usize; 13]) {
+    let mut a = Adams::new(
+        2,
+        AdamsSettings {
+            rtol,
+            atol: rtol / 100.0,
+            h_initial: 1e-4,
+            ..Default::default()
+        },
+    );
+    a.init(0.0, &[2.0, 0.0]);
+    let mut sys = Mode { omega, zeta };
+    // The transient's amplitude falls as e^-(zeta omega t): e^-40 by t_rest.
+    let t_rest = 40.0 / (zeta * omega);
+    let t_end = t_rest + 400.0 / omega;
+    let (mut sum, mut n) = (0.0, 0usize);
+    let mut orders = [0usize; 13];
+    while a.t() < t_end {
+        let s = a.step(&mut sys).unwrap();
+        if s.t > t_rest {
+            sum += s.h * omega;
+            n += 1;
+            orders[s.order] += 1;
+        }
+    }
+    (sum / n as f64, orders)
+}
+
+#[test]
+fn at_rest_the_step_is_the_stability_limit_of_the_pece_formulas() {
+    // Where nothing but round-off moves a stiff mode, the error control cannot bound the
+    // step; the formulas' stability does (docs/vdyn-performance.md, "Ninth round": the
+    // paper vehicle on the flat road). Then the step is the same over four decades of
+    // tolerance and for a 4x stiffer mode (h omega the same), at the stability limit of
+    // the low orders the controller settles on (2-3: the largest limits; see
+    // `integrator::stability`). An accuracy-bound step of order 3 would change 10x over
+    // the tolerances. Bounds: at most 1.1x the better of the order-2 and order-3 limits
+    // (a step beyond it grows the error and is cut; the 10 % is the growth accepted before
+    // the cut), at least 0.7x (the saw-tooth's low side; measured 0.78-0.98).
+    use flexvd_mbd::integrator::stability::pece_stability_limit;
+    for zeta in [0.05, 0.29] {
+        let limit = pece_stability_limit(2, zeta).max(pece_stability_limit(3, zeta));
+        let mut seen = vec![];
+        for omega in [100.0, 400.0] {
+            for rtol in [1e-5, 1e-7, 1e-9] {
+                let (hw, orders) = steps_at_rest(omega, zeta, rtol);
+                let low: usize = orders[1..=4].iter().sum();
+                let all: usize = orders.iter().sum();
+                assert!(
+                    (0.7 * limit..=1.1 * limit).contains(&hw),
+                    "zeta {zeta} omega {omega} rtol {rtol}: h omega {hw:.3}, limit {limit:.3}"
+                );
+                // 90 %: the controller's order stays low, where the limits are largest.
+                assert!(10 * low >= 9 * all, "orders {orders:?}");
+                seen.push(hw);
+            }
+        }
+        let (lo, hi) = seen
+            .iter()
+            .fold((f64::MAX, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
+        // 1.3: the saw-tooth's phase at the window's ends; not the 10x of accuracy.
+        assert!(hi / lo < 1.3, "zeta {zeta}: h omega {seen:?}");
+    }
+}

@@ -43,6 +43,7 @@ pub fn print(vehicle: &Vehicle) -> Result<()> {
             shares.join(", ")
         );
     }
+    print_step_limits(&a);
     if vehicle.chassis_points.is_empty() {
         println!(
             "  no seat points (the vehicle file's `seat_points`): no seat FRFs and no ride estimate"
@@ -52,6 +53,59 @@ pub fn print(vehicle: &Vehicle) -> Result<()> {
     print_frfs(vehicle, &a)?;
     print_ride(vehicle, &a);
     Ok(())
+}
+
+/// The explicit Adams formulas' stability bound on the step at each order, set by the
+/// modes of the table (docs/linear-analysis.md, docs/vdyn-performance.md "Ninth round").
+fn print_step_limits(a: &LinearAnalysis) {
+    let modes: Vec<(f64, f64)> = a
+        .modes
+        .iter()
+        .map(|m| (m.mode.natural_frequency, m.mode.damping_ratio))
+        .collect();
+    let Some(lim) = flexvd_mbd::integrator::stability::step_limits(&modes) else {
+        return;
+    };
+    println!(
+        "  step limit of the Adams PECE formulas by order (their stability on these modes, whatever the tolerance: where the state is at rest, the steps hover about these):"
+    );
+    print!("  {:>9}", "order");
+    for k in 1..=12 {
+        print!(" {k:>6}");
+    }
+    println!();
+    print!("  {:>9}", "h [ms]");
+    for (h, _) in lim {
+        print!(" {:>6.2}", h * 1e3);
+    }
+    println!();
+    let mut setters: Vec<usize> = vec![];
+    for &(_, m) in &lim {
+        if !setters.contains(&m) {
+            setters.push(m);
+        }
+    }
+    let named: Vec<String> = setters
+        .iter()
+        .map(|&m| {
+            let orders: Vec<usize> = (1..=12).filter(|&k| lim[k - 1].1 == m).collect();
+            let (first, last) = (orders[0], orders[orders.len() - 1]);
+            let range = if orders.len() == 1 {
+                format!("order {first}")
+            } else if last - first + 1 == orders.len() {
+                format!("orders {first}-{last}")
+            } else {
+                let list: Vec<String> = orders.iter().map(|k| k.to_string()).collect();
+                format!("orders {}", list.join(", "))
+            };
+            let md = &a.modes[m];
+            format!(
+                "{range}: the {:.3} Hz mode ({}, zeta {:.3})",
+                md.mode.natural_frequency, md.name, md.mode.damping_ratio
+            )
+        })
+        .collect();
+    println!("  {:>9} {}", "set by", named.join("; "));
 }
 
 fn print_frfs(vehicle: &Vehicle, a: &LinearAnalysis) -> Result<()> {

@@ -58,6 +58,11 @@ struct Cli {
     rtol: Option<f64>,
     #[arg(long)]
     atol: Option<f64>,
+    /// Highest order of the Adams formulas, 1..=12 (default: the vehicle's, 12). Lower
+    /// orders have larger stability limits and smaller accuracy per step (`--linear`
+    /// prints the limits; docs/vdyn-performance.md, "Ninth round")
+    #[arg(long)]
+    max_order: Option<usize>,
     /// Integrator: adams (the paper's) or dop853 / dopri5 (reference).
     #[arg(long)]
     method: Option<String>,
@@ -192,6 +197,12 @@ fn real_main() -> Result<i32> {
             bail!("--atol {a}: expected a positive absolute tolerance");
         }
         desc.integrator.atol = a;
+    }
+    if let Some(k) = cli.max_order {
+        if !(1..=12).contains(&k) {
+            bail!("--max-order {k}: expected an Adams order in 1..=12");
+        }
+        desc.integrator.max_order = k;
     }
     if let Some(m) = &cli.method {
         desc.integrator.method = match m.as_str() {

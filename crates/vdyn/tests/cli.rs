@@ -137,6 +137,37 @@ fn both_log_encodings_carry_the_same_values() {
     );
 }
 
+/// `--max-order` caps the Adams order of every step and is recorded in the log's
+/// settings; the default run climbs above it (so the cap did something).
+#[test]
+fn max_order_caps_the_steps_and_is_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    write_modes(dir.path());
+    for (args, name) in [(vec![], "free"), (vec!["--max-order", "3"], "capped")] {
+        let out_name = format!("{name}.mcap");
+        let mut a = vec!["--quiet", "--t-end", "1", "-o", &out_name];
+        a.extend(args);
+        assert!(vdyn(dir.path(), &a).status.success());
+    }
+    let read = |n: &str| flexvd_vehicle::log::read_log(&dir.path().join(n)).unwrap();
+    let top = |l: &flexvd_files::log::LogContents| -> u64 {
+        l.messages["/diagnostics"]
+            .iter()
+            .map(|m| m["order"].as_u64().unwrap())
+            .max()
+            .unwrap()
+    };
+    let (free, capped) = (read("free.mcap"), read("capped.mcap"));
+    assert_eq!(capped.metadata["settings"]["max_order"], "3");
+    assert_eq!(free.metadata["settings"]["max_order"], "12");
+    assert_eq!(top(&capped), 3);
+    assert!(
+        top(&free) > 3,
+        "the default run's orders stay at {}",
+        top(&free)
+    );
+}
+
 /// `--schur` (the Schur complement of all joint equations instead of the tree
 /// elimination) is recorded in the log's settings, and its run agrees with the default's
 /// to within the integrator's error (the solves differ by round-off, and with it, now
@@ -308,6 +339,13 @@ fn bad_vehicle_files_and_modes_files_fail_with_located_messages() {
     );
     // Bad options.
     rejects(dir.path(), &["-q", "--rtol", "2"], &["--rtol 2", "(0, 1)"]);
+    for k in ["0", "13"] {
+        rejects(
+            dir.path(),
+            &["-q", "--max-order", k],
+            &[&format!("--max-order {k}"), "1..=12"],
+        );
+    }
     // A foreign modes file (another chassis input) and a corrupt one.
     let mut foreign = flexvd_fem::prepare(&flexvd_fem::Chassis::dune_buggy(), &Default::default())
         .unwrap()

@@ -1,6 +1,7 @@
 //! `vdyn --linear` end to end (docs/linear-analysis.md): the mode table with named
 //! motions, the seat FRF tables and the FRF-based ride estimate over the iso-c fixture's
-//! class C road, each equal to the library's numbers; a vehicle without seat points says
+//! class C road, and the Adams formulas' step limits by order, each equal to the
+//! library's numbers; a vehicle without seat points says
 //! so; and the run's summary prints the estimate beside the time-domain `a_w`.
 
 use std::path::Path;
@@ -84,6 +85,34 @@ fn linear_prints_modes_seat_frfs_and_the_ride_estimate() {
     let h = a.seat_acceleration_frf(0, 1, 8.0).unwrap();
     let cell = format!("{:.3}/{:.0}", h.norm(), h.arg().to_degrees());
     assert!(stdout.contains(&cell), "no FRF cell '{cell}'");
+    // The step limits by order: the library's, and at order 3 (where the quiet road's
+    // steps sit) set by the fastest mode, the rear wheel hop.
+    let modes: Vec<(f64, f64)> = a
+        .modes
+        .iter()
+        .map(|m| (m.mode.natural_frequency, m.mode.damping_ratio))
+        .collect();
+    let lim = flexvd_mbd::integrator::stability::step_limits(&modes).unwrap();
+    let row: String = lim
+        .iter()
+        .map(|(h, _)| format!(" {:>6.2}", h * 1e3))
+        .collect();
+    assert!(
+        stdout.contains(&format!("{:>9}{row}", "h [ms]")),
+        "no step-limit row '{row}'"
+    );
+    let fastest = (0..a.modes.len())
+        .max_by(|&i, &j| {
+            let f = |k: usize| a.modes[k].mode.natural_frequency;
+            f(i).total_cmp(&f(j))
+        })
+        .unwrap();
+    assert_eq!(lim[2].1, fastest);
+    assert!(a.modes[fastest].name.starts_with("wheel hop rear_"));
+    assert!(stdout.contains(&format!(
+        "the {:.3} Hz mode ({}",
+        a.modes[fastest].mode.natural_frequency, a.modes[fastest].name
+    )));
     let road = RoadSpectrum::of_vehicle(&v).unwrap();
     for e in ride_estimate(&a, &v, &road, desc.velocity[0], POINTS_PER_DECADE).unwrap() {
         let line = format!("{:<12} a_w z {:.3} m/s^2 (Wk)", e.seat, e.a_w);

@@ -3,6 +3,7 @@
 
 pub mod adams;
 pub mod reference;
+pub mod stability;
 
 use crate::error::Failure;
 
