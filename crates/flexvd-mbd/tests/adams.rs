@@ -349,26 +349,44 @@ fn at_rest_the_step_is_the_stability_limit_of_the_pece_formulas() {
     // Where nothing but round-off moves a stiff mode, the error control cannot bound the
     // step; the formulas' stability does (docs/vdyn-performance.md, "Ninth round": the
     // paper vehicle on the flat road). Then the step is the same over four decades of
-    // tolerance and for a 4x stiffer mode (h omega the same), at the stability limit of
-    // the low orders the controller settles on (2-3: the largest limits; see
-    // `integrator::stability`). An accuracy-bound step of order 3 would change 10x over
-    // the tolerances. Bounds: at most 1.1x the better of the order-2 and order-3 limits
-    // (a step beyond it grows the error and is cut; the 10 % is the growth accepted before
-    // the cut), at least 0.7x (the saw-tooth's low side; measured 0.78-0.98).
+    // tolerance and for a 4x stiffer mode (h omega the same), and it follows the
+    // stability limits of the orders the controller takes (`integrator::stability`),
+    // the low ones where the limits are largest. An accuracy-bound step of order 3 would
+    // change 10x over these tolerances.
     use flexvd_mbd::integrator::stability::pece_stability_limit;
     for zeta in [0.05, 0.29] {
-        let limit = pece_stability_limit(2, zeta).max(pece_stability_limit(3, zeta));
+        let limits: Vec<f64> = (0..=12)
+            .map(|k| {
+                if k == 0 {
+                    0.0
+                } else {
+                    pece_stability_limit(k, zeta)
+                }
+            })
+            .collect();
         let mut seen = vec![];
         for omega in [100.0, 400.0] {
             for rtol in [1e-5, 1e-7, 1e-9] {
                 let (hw, orders) = steps_at_rest(omega, zeta, rtol);
-                let low: usize = orders[1..=4].iter().sum();
                 let all: usize = orders.iter().sum();
+                // The limit of each step's own order, averaged like h omega (per step).
+                let limit =
+                    (1..=12).map(|k| orders[k] as f64 * limits[k]).sum::<f64>() / all as f64;
+                let ratio = hw / limit;
+                eprintln!(
+                    "at rest, zeta {zeta} omega {omega} rtol {rtol:e}: h omega {hw:.3}, the orders' limit {limit:.3} (ratio {ratio:.3}), orders {:?}",
+                    &orders[1..]
+                );
+                // The saw-tooth about the limit: grown past it while the perturbation it
+                // amplifies is still below the tolerance, then cut. Measured 0.99-1.05
+                // over the 12 cases; the bounds leave ~10 % for the saw-tooth's phase,
+                // far inside the 10x that would say accuracy.
                 assert!(
-                    (0.7 * limit..=1.1 * limit).contains(&hw),
-                    "zeta {zeta} omega {omega} rtol {rtol}: h omega {hw:.3}, limit {limit:.3}"
+                    (0.9..=1.15).contains(&ratio),
+                    "zeta {zeta} omega {omega} rtol {rtol}: h omega {hw:.3} against the orders' limit {limit:.3}, orders {orders:?}"
                 );
                 // 90 %: the controller's order stays low, where the limits are largest.
+                let low: usize = orders[1..=4].iter().sum();
                 assert!(10 * low >= 9 * all, "orders {orders:?}");
                 seen.push(hw);
             }
@@ -376,7 +394,8 @@ fn at_rest_the_step_is_the_stability_limit_of_the_pece_formulas() {
         let (lo, hi) = seen
             .iter()
             .fold((f64::MAX, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
-        // 1.3: the saw-tooth's phase at the window's ends; not the 10x of accuracy.
-        assert!(hi / lo < 1.3, "zeta {zeta}: h omega {seen:?}");
+        // 1.2: the saw-tooth's phase at the window's ends and the order mix (measured
+        // 1.04 and 1.05); an accuracy-bound step would spread 10x.
+        assert!(hi / lo < 1.2, "zeta {zeta}: h omega {seen:?}");
     }
 }

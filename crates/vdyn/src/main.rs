@@ -212,6 +212,12 @@ fn real_main() -> Result<i32> {
             _ => bail!("--method {m}: expected adams, dop853 or dopri5"),
         };
     }
+    if cli.max_order.is_some() && desc.integrator.method != Method::Adams {
+        bail!(
+            "--max-order: the order cap is the Adams method's; the run's method is {:?} (--method adams, or drop --max-order)",
+            desc.integrator.method
+        );
+    }
     if let Some(r) = cli.sample_rate {
         if !(r > 0.0 && r.is_finite()) {
             bail!("--sample-rate {r}: expected a positive rate in 1/s");

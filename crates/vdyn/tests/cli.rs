@@ -339,6 +339,11 @@ fn bad_vehicle_files_and_modes_files_fail_with_located_messages() {
     );
     // Bad options.
     rejects(dir.path(), &["-q", "--rtol", "2"], &["--rtol 2", "(0, 1)"]);
+    rejects(
+        dir.path(),
+        &["-q", "--method", "dop853", "--max-order", "4"],
+        &["--max-order", "Adams", "Dop853"],
+    );
     for k in ["0", "13"] {
         rejects(
             dir.path(),

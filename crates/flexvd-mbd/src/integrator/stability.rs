@@ -83,7 +83,11 @@ pub fn pece_spectral_radius(k: usize, zeta: f64, x: f64) -> f64 {
 /// bisection to 1e-6; stable means a spectral radius at most `1 + 1e-12` (round-off of
 /// the eigenvalues where a root sits on the unit circle: undamped modes). The first
 /// crossing: the tests check on a finer grid that nothing below it is unstable for
-/// `zeta` 0.05 and 0.29.
+/// `zeta` 0.05 and 0.29. For an undamped mode (`zeta` ~ 0) the limits of orders 1, 4, 5,
+/// 8 and 9 are tiny (0.002-0.11): those formulas' stability regions do not contain the
+/// imaginary axis next to the origin, so an undamped mode grows, slowly, at any step.
+/// They are real limits, not artifacts; a trace of damping (zeta 0.01) lifts order 1's
+/// to 0.44.
 pub fn pece_stability_limit(k: usize, zeta: f64) -> f64 {
     assert!(zeta >= 0.0, "a damping ratio >= 0, not {zeta}");
     let stable = |x: f64| pece_spectral_radius(k, zeta, x) <= 1.0 + 1e-12;
@@ -179,7 +183,7 @@ mod tests {
             (0..j).fold(1.0, |acc, m| acc * (i - m) as f64 / (m + 1) as f64)
         };
         let weight = |gam: &[f64], top: usize, j: usize| -> f64 {
-            let sign = if j % 2 == 0 { 1.0 } else { -1.0 };
+            let sign = if j.is_multiple_of(2) { 1.0 } else { -1.0 };
             sign * (j..=top).map(|i| gam[i] * binom(i, j)).sum::<f64>()
         };
         for k in 1..=12 {
