@@ -302,6 +302,7 @@ fn a_step_snapshot_of_a_system_without_coordinates_copies_its_time() {
 struct Mode {
     omega: f64,
     zeta: f64,
+    rest: f64,
 }
 impl OdeSystem for Mode {
     fn dim(&self) -> usize {
@@ -309,7 +310,7 @@ impl OdeSystem for Mode {
     }
     fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Failure> {
         dy[0] = y[1];
-        dy[1] = -2.0 * self.zeta * self.omega * y[1] - self.omega * self.omega * (y[0] - 1.0);
+        dy[1] = -2.0 * self.zeta * self.omega * y[1] - self.omega * self.omega * (y[0] - self.rest);
         Ok(())
     }
 }
@@ -327,7 +328,11 @@ fn steps_at_rest(omega: f64, zeta: f64, rtol: f64) -> (f64, [usize; 13]) {
         },
     );
     a.init(0.0, &[2.0, 0.0]);
-    let mut sys = Mode { omega, zeta };
+    let mut sys = Mode {
+        omega,
+        zeta,
+        rest: 1.0,
+    };
     // The transient's amplitude falls as e^-(zeta omega t): e^-40 by t_rest.
     let t_rest = 40.0 / (zeta * omega);
     let t_end = t_rest + 400.0 / omega;
@@ -397,5 +402,89 @@ fn at_rest_the_step_is_the_stability_limit_of_the_pece_formulas() {
         // 1.2: the saw-tooth's phase at the window's ends and the order mix (measured
         // 1.04 and 1.05); an accuracy-bound step would spread 10x.
         assert!(hi / lo < 1.2, "zeta {zeta}: h omega {seen:?}");
+    }
+}
+
+#[test]
+fn pinned_steps_grow_as_the_amplification_matrix_says() {
+    // The integrator itself against `integrator::stability`'s model of it: with the step
+    // pinned (h_min ~ h_max = h), the order capped at k and tolerances too loose to reject
+    // anything, a damped mode about 0 grows or decays per step at the spectral radius of
+    // the model's amplification matrix, on both sides of the stability limit. Only where
+    // the controller kept order k through the measured window (checked, to 98 %: beyond the
+    // limit at orders above 3 it lowers the order and stays stable, which the at-rest
+    // test above relies on). So the growing, parasitic roots are checked at orders 1-3
+    // and the limits' place by the sign of rho - 1; at the higher orders the decaying
+    // cases check mostly the principal root. The rate over steps 300-600: 3e-3
+    // relative, the leftovers of the subdominant roots (measured within 9e-4).
+    use flexvd_mbd::integrator::stability::{pece_spectral_radius, pece_stability_limit};
+    let cases: [(usize, f64, &[f64]); 9] = [
+        (1, 0.29, &[0.5, 0.9, 1.1, 1.3]),
+        (2, 0.05, &[0.3, 1.1, 1.3]),
+        (3, 0.29, &[0.3, 0.5, 1.1, 1.3]),
+        (4, 0.05, &[0.5]),
+        (5, 0.29, &[0.5]),
+        (6, 0.05, &[0.5]),
+        (8, 0.05, &[0.5, 0.9]),
+        (8, 0.29, &[0.5]),
+        (10, 0.05, &[0.5, 0.9]),
+    ];
+    for (k, zeta, factors) in cases {
+        for &f in factors {
+            let omega = 100.0;
+            let x = f * pece_stability_limit(k, zeta);
+            let h = x / omega;
+            let mut a = Adams::new(
+                2,
+                AdamsSettings {
+                    rtol: 1e12,
+                    atol: 1e12,
+                    max_order: k,
+                    h_max: h,
+                    h_min: 0.999 * h,
+                    h_initial: h,
+                },
+            );
+            a.init(0.0, &[1.0, 0.0]);
+            let mut sys = Mode {
+                omega,
+                zeta,
+                rest: 0.0,
+            };
+            let (mut n300, mut n600, mut at_k, mut same_h) = (0.0, 0.0, 0usize, true);
+            for n in 1..=600 {
+                let s = a.step(&mut sys).unwrap();
+                let y = a.y();
+                let norm = y[0].hypot(y[1] / omega);
+                if n > 300 {
+                    at_k += usize::from(s.order == k);
+                    same_h &= (s.h - h).abs() <= 1e-12 * h;
+                }
+                if n == 300 {
+                    n300 = norm;
+                }
+                n600 = norm;
+            }
+            // 98 %: a step or two at a lower order while the solution decays leave the rate
+            // within the tolerance below.
+            assert!(
+                same_h && at_k >= 294,
+                "k {k} zeta {zeta} x {x}: {at_k} of 300 steps at order {k}, step kept {same_h}"
+            );
+            let rate = (n600 / n300).powf(1.0 / 300.0);
+            let rho = pece_spectral_radius(k, zeta, x);
+            eprintln!(
+                "pinned k {k} zeta {zeta} h omega {x:.3}: rate {rate:.5}, spectral radius {rho:.5}"
+            );
+            assert!(
+                (rate - rho).abs() < 3e-3 * rho,
+                "k {k} zeta {zeta} x {x}: {rate} against {rho}"
+            );
+            assert_eq!(
+                rho > 1.0,
+                f > 1.0,
+                "k {k}: the limit separates growth from decay"
+            );
+        }
     }
 }

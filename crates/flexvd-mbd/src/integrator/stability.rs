@@ -7,6 +7,10 @@
 //! `--linear` prints these bounds for the vehicle's highest mode, and
 //! docs/vdyn-performance.md ("Ninth round") compares them with the run's steps.
 //!
+//! `tests/adams.rs` checks the model against the integrator itself: with the step pinned,
+//! a mode grows or decays at the model's spectral radius (to 1e-3), and at rest the
+//! steps sit at the limits of the orders they take.
+//!
 //! Written here: the formulas are the integrator's own (no crate gives Adams
 //! coefficients or PECE amplification matrices). The eigenvalues come from nalgebra.
 
