@@ -2,14 +2,16 @@
 # What bounds vdyn's Adams steps (docs/vdyn-performance.md, "Eighth round"): the steps of
 # the paper run (4 and 20 modes) and of the 20 s class C ride at four tolerances, and the
 # mean step before and after the bump against the highest natural frequency of the
-# linearized vehicle (`vdyn --linear`). A step that follows 1 / omega_max, and barely
-# lengthens when the tolerance is loosened 1000x, is bound by the explicit formulas'
-# stability; one that doubles is bound by accuracy. Step counts and sizes do not depend
-# on the machine's load; the script takes about a minute and a half. Prints two Markdown
-# tables; the second ("Ninth round") splits the paper run's steps by phase, sets the
-# mean steps beside the stability limits `vdyn --linear` prints for the orders the run
-# uses, and caps the order: on the flat road the step sits at the low orders' limit
-# (stability), after the bump fewer orders cost more steps (accuracy binds too).
+# linearized vehicle (`vdyn --linear`). A step that barely lengthens when the tolerance
+# is loosened 1000x is bound by the explicit formulas' stability, or at high orders by
+# stability and accuracy at once; one that doubles is bound by accuracy. The second
+# table ("Ninth round") tells them apart: it splits the paper run's steps by phase (runs
+# ending at 0.5, 2.9, 3.1 and 4 s, the differences of their step counts), sets the
+# mean steps per phase beside the stability limits `vdyn --linear` prints for the
+# orders the run uses, and caps the order. On the flat road the step sits at the low
+# orders' limits (stability); after the bump fewer orders cost more steps (accuracy
+# binds too). Step counts and sizes do not depend on the machine's load; the script
+# takes about two minutes. Prints two Markdown tables.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release -q -p fe-prep -p vdyn -p vpost
@@ -85,31 +87,34 @@ PY
 done
 
 echo
-echo "| paper run | steps 0-0.5 / 0.5-2.9 / 2.9-3.1 / 3.1-4 s (sum of dt / h) | mean step 0.5-2.9 s [ms] against the order 2 / 3 limit | mean step 3.1-4 s [ms] against the order 7 / 8 limit | steps at max order 12 / 8 / 6 / 4 |"
+echo "| paper run | steps 0-0.5 / 0.5-2.9 / 2.9-3.1 / 3.1-4 s | mean step 0.5-2.9 s [ms] (per step; weighted by time) against the order 1 / 2 / 3 limits | mean step 3.1-4 s [ms] (per step; by time) against the order 7 / 8 limits | steps at max order 12 / 8 / 6 / 4 |"
 echo "|---|---|---|---|---|"
 for c in "4 modes|--modes-file $work/m4.modes" \
          "20 modes|--modes-file $work/m20.modes --modes 20"; do
   name=${c%%|*}
   read -r -a args <<< "${c#*|}"
   lim=$(limits "${args[@]}")
+  ends=()
+  for t in 0.5 2.9 3.1; do
+    ends+=("$(steps "${args[@]}" --t-end "$t")")
+  done
   capped=()
   for k in 12 8 6 4; do
     capped+=("$(steps "${args[@]}" --max-order "$k")")
   done
   "$bin/vdyn" -q "${args[@]}" -o "$work/run.mcap"
   "$bin/vpost" -q --log "$work/run.mcap" --modes-file "${args[1]}" --csv -o "$work/csv" > /dev/null
-  python3 - "$name" "$lim" "${capped[*]}" "$work/csv/run.csv" <<'PY'
+  python3 - "$name" "$lim" "${ends[*]} ${capped[0]}" "${capped[*]}" "$work/csv/run.csv" <<'PY'
 import csv, sys
-name, lim, capped, path = sys.argv[1], [float(x) for x in sys.argv[2].split()], sys.argv[3].split(), sys.argv[4]
+name, lim = sys.argv[1], [float(x) for x in sys.argv[2].split()]
+ends, capped, path = [int(x) for x in sys.argv[3].split()], sys.argv[4].split(), sys.argv[5]
 rows = [(float(r["t_s"]), float(r["step_size_s"])) for r in csv.DictReader(open(path))]
-dt = rows[1][0] - rows[0][0]
-def steps(a, b):
-    return sum(dt / h for t, h in rows if a <= t < b and h > 0)
-def mean(a, b):
+n = [ends[0]] + [b - a for a, b in zip(ends, ends[1:])]
+def by_time(a, b):
     hs = [h for t, h in rows if a <= t < b and h > 0]
     return 1e3 * sum(hs) / len(hs)
-phases = " / ".join(f"{steps(a, b):.0f}" for a, b in [(0, 0.5), (0.5, 2.9), (2.9, 3.1), (3.1, 4.01)])
-print(f"| {name} | {phases} | {mean(0.5, 2.9):.2f} against {lim[1]:.2f} / {lim[2]:.2f} | "
-      f"{mean(3.1, 4.01):.2f} against {lim[6]:.2f} / {lim[7]:.2f} | {' / '.join(capped)} |")
+flat, after = 2.4 / n[1] * 1e3, 0.9 / n[3] * 1e3
+print(f"| {name} | {' / '.join(map(str, n))} | {flat:.2f}; {by_time(0.5, 2.9):.2f} against {lim[0]:.2f} / {lim[1]:.2f} / {lim[2]:.2f} | "
+      f"{after:.2f}; {by_time(3.1, 4.01):.2f} against {lim[6]:.2f} / {lim[7]:.2f} | {' / '.join(capped)} |")
 PY
 done
