@@ -214,8 +214,8 @@ fn real_main() -> Result<i32> {
     }
     if cli.max_order.is_some() && desc.integrator.method != Method::Adams {
         bail!(
-            "--max-order: the order cap is the Adams method's; the run's method is {:?} (--method adams, or drop --max-order)",
-            desc.integrator.method
+            "--max-order: the order cap is the Adams method's; the run's method is {} (--method adams, or drop --max-order)",
+            format!("{:?}", desc.integrator.method).to_lowercase()
         );
     }
     if let Some(r) = cli.sample_rate {

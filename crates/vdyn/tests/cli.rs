@@ -342,7 +342,7 @@ fn bad_vehicle_files_and_modes_files_fail_with_located_messages() {
     rejects(
         dir.path(),
         &["-q", "--method", "dop853", "--max-order", "4"],
-        &["--max-order", "Adams", "Dop853"],
+        &["--max-order", "Adams", "method is dop853"],
     );
     for k in ["0", "13"] {
         rejects(
